@@ -118,7 +118,9 @@ def test_exudyn_symbolic_force_equals_the_model():
     built = build(scenario)
     symbolic = built.keep_alive[0]
     r = np.array([5e6, -4e6, 3e6])
-    force = np.array(symbolic.Evaluate(built.mbs, 0.0, 0, list(r), [0.0] * 3, [0.0] * 3, [0.0] * 3, [0.0] * 3))
     mass = built.spacecraft[0].mass
+    # the body's mass reaches the function as the spring's stiffness[0] (so that a burn can change it)
+    stiffness = [mass, 0.0, 0.0]
+    force = np.array(symbolic.Evaluate(built.mbs, 0.0, 0, list(r), [0.0] * 3, stiffness, [0.0] * 3, [0.0] * 3))
     np.testing.assert_allclose(force, -mass * built.gravity.perturbation(r), rtol=1e-12)
     assert exu.__version__

@@ -26,6 +26,13 @@ _G = 6.6743e-11
 class CentralGravityItems:
     objects: list[int]
     keep_alive: list[Any] = field(default_factory=list)  # the symbolic expression trees
+    zonal: int | None = None
+
+    def set_mass(self, mbs: exu.MainSystem, mass: float) -> None:
+        """The attracted body's mass changed (a burn): its gravity follows."""
+        mbs.SetObjectParameter(self.objects[0], "mass1", float(mass))
+        if self.zonal is not None:
+            mbs.SetObjectParameter(self.zonal, "stiffness", [float(mass), 0.0, 0.0])
 
 
 def add_central_gravity(mbs: exu.MainSystem, planet_marker: int, body_marker: int, body_mass: float,
@@ -44,13 +51,16 @@ def add_central_gravity(mbs: exu.MainSystem, planet_marker: int, body_marker: in
                                                  gravity.pole_I, sqrt=esym.sqrt)
             position = esym.Vector([x, y, z])
             pole = esym.Vector([float(c) for c in gravity.pole_I])
-            # A spring force f acts as -f on the second marker (the body): f = -m a.
-            return (position * a - pole * b) * (k * (-body_mass))
+            # A spring force f acts as -f on the second marker (the body): f = -m a. The body's mass is
+            # read from the spring's (otherwise unused) stiffness[0] so that a burn can change it.
+            return (position * a - pole * b) * (k * (-stiffness[0]))
 
         symbolic = CreateSymbolicUserFunction(mbs, zonal_force, "springForceUserFunction",
                                               itemTypeName="ObjectConnectorCartesianSpringDamper")
         zonal = mbs.AddObject(CartesianSpringDamper(
-            markerNumbers=[planet_marker, body_marker], springForceUserFunction=symbolic))
+            markerNumbers=[planet_marker, body_marker], stiffness=[body_mass, 0.0, 0.0],
+            springForceUserFunction=symbolic))
         items.objects.append(zonal)
+        items.zonal = int(zonal)
         items.keep_alive.append(symbolic)
     return items

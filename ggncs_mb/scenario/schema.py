@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..environment.planets import PLANETS, ExponentialAtmosphereConstants, Planet, get_planet
@@ -32,14 +32,8 @@ from ..frames.kepler import kepler_to_cartesian, mean_to_true_anomaly
 from ..frames.quaternion import matrix_to_quat
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 from ..frames.time import TimeScaleError, parse_utc
-
-Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-
-
-class Section(BaseModel):
-    """Base of every table: unknown keys are errors, values are checked on assignment too."""
-
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+from .avionics_schema import ActuatorSection, GncSection, SensorSection
+from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
 
 
 class MetaSection(Section):
@@ -334,37 +328,6 @@ def inertia_matrix(value: list) -> np.ndarray:
         {"shape": str(arr.shape)})
 
 
-class OrientationSection(Section):
-    """A frame's orientation relative to its parent: a quaternion or Euler angles (default: aligned)."""
-
-    q: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
-    euler_sequence: str | None = None
-    euler_angles_deg: Vector3 | None = None
-
-    @model_validator(mode="after")
-    def _one_form(self) -> OrientationSection:
-        if self.q is not None and (self.euler_sequence is not None or self.euler_angles_deg is not None):
-            raise PydanticCustomError("orientation", "give q or Euler angles, not both")
-        if (self.euler_sequence is None) != (self.euler_angles_deg is None):
-            raise PydanticCustomError("orientation", "euler_sequence and euler_angles_deg go together")
-        if self.euler_sequence is not None and self.euler_sequence not in EULER_SEQUENCES:
-            raise PydanticCustomError("orientation", "euler_sequence must be one of {seqs}",
-                                      {"seqs": ", ".join(EULER_SEQUENCES)})
-        if self.q is not None and abs(math.sqrt(sum(c * c for c in self.q)) - 1.0) > 1e-6:
-            raise PydanticCustomError("orientation", "expected a unit quaternion q")
-        return self
-
-    def matrix(self) -> np.ndarray:
-        """C_PC: child components to parent components."""
-        from ..frames.quaternion import quat_to_matrix
-
-        if self.q is not None:
-            return quat_to_matrix(np.asarray(self.q) / np.linalg.norm(self.q))
-        if self.euler_sequence is not None:
-            return euler_to_matrix(self.euler_sequence, np.radians(self.euler_angles_deg)).T
-        return np.eye(3)
-
-
 class DriveSection(Section):
     """A solar-array drive: a servo that makes the joint angle follow a commanded profile.
 
@@ -443,7 +406,7 @@ class WheelSection(Section):
     rotor and, opposite, on the body; viscous friction opposes the speed relative to the body.
     """
 
-    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+    name: str = Field(pattern=NAME_PATTERN)
     position_G_m: Vector3 = [0.0, 0.0, 0.0]
     axis_G: Vector3
     mass_kg: float = Field(gt=0.0)
@@ -478,7 +441,7 @@ class WheelSection(Section):
 class AppendageSection(Section):
     """A rigid or flexible appendage of the central body."""
 
-    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+    name: str = Field(pattern=NAME_PATTERN)
     type: Literal["rigid", "flexible"]
     joint: JointSection = JointSection()
     # rigid
@@ -523,6 +486,8 @@ class VehicleDefinition(Section):
     body: RigidBodySection
     appendages: list[AppendageSection] = Field(default_factory=list)
     wheels: list[WheelSection] = Field(default_factory=list)
+    sensors: list[SensorSection] = Field(default_factory=list)
+    actuators: list[ActuatorSection] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _unique_names(self) -> VehicleDefinition:
@@ -531,6 +496,29 @@ class VehicleDefinition(Section):
         if duplicated:
             raise PydanticCustomError("appendage", "appendage and wheel names must be unique; repeated: {names}",
                                       {"names": ", ".join(duplicated)})
+        names = [s.name for s in self.sensors] + [a.name for a in self.actuators]
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise PydanticCustomError("avionics", "sensor and actuator names must be unique; repeated: {names}",
+                                      {"names": ", ".join(duplicated)})
+        wheels = {w.name for w in self.wheels}
+        for actuator in self.actuators:
+            if actuator.type == "reaction_wheels":
+                unknown = [name for name in actuator.wheels if name not in wheels]
+                if unknown:
+                    raise PydanticCustomError(
+                        "avionics", "reaction wheels {name!r} name wheels that the vehicle has not: {unknown} "
+                        "(its wheels: {known})", {"name": actuator.name, "unknown": ", ".join(unknown),
+                                                  "known": ", ".join(sorted(wheels)) or "none"})
+            if actuator.type == "thrusters" and actuator.propellant_kg > 0.0 and self.is_tree:
+                raise PydanticCustomError(
+                    "avionics", "thrusters {name!r} burn propellant on a spacecraft with moving joints or wheels: "
+                    "the mass update of a kinematic tree is not supported yet (set propellant_kg = 0)",
+                    {"name": actuator.name})
+        torque_users = [a.name for a in self.actuators if a.type in ("torquer", "reaction_wheels")]
+        if len(torque_users) > 1:
+            raise PydanticCustomError("avionics", "more than one actuator follows the torque command: {names}",
+                                      {"names": ", ".join(torque_users)})
         if self.is_tree:
             flexible = [a.name for a in self.appendages if a.type == "flexible"]
             if flexible:
@@ -654,12 +642,13 @@ AppliedLoad = Annotated[StepTorqueSection | WheelTorqueSection, Field(discrimina
 
 
 class SpacecraftInstance(Section):
-    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", description="unique; letters, digits, _ and -")
+    name: str = Field(pattern=NAME_PATTERN, description="unique; letters, digits, _ and -")
     vehicle: str | None = Field(None, description="name of a [vehicles] definition")
     body: RigidBodySection | None = Field(None, description="inline body, instead of a vehicle")
     orbit: Orbit
     attitude: AttitudeSection = AttitudeSection()
     loads: list[AppliedLoad] = Field(default_factory=list, description="applied loads")
+    gnc: GncSection | None = Field(None, description="the GNC computer (needs the vehicle's sensors and actuators)")
 
     @model_validator(mode="after")
     def _vehicle_or_body(self) -> SpacecraftInstance:
@@ -681,6 +670,7 @@ class SimulationSection(Section):
     absolute_tolerance: float = Field(1e-12, gt=0.0)
     output_step_s: float = Field(60.0, gt=0.0)
     spectral_radius: float = Field(0.9, ge=0.0, le=1.0, description="generalized_alpha only")
+    seed: int = Field(0, ge=0, description="of the sensors' and actuators' random streams (one per block)")
 
     @model_validator(mode="after")
     def _fixed_step_given(self) -> SimulationSection:
@@ -761,6 +751,9 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        for k, sc in enumerate(self.spacecraft):
+            if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles):
+                problems += _gnc_problems(f"spacecraft[{k}].gnc", sc.gnc, self.vehicle_of(sc), self.environment)
         if problems:
             raise PydanticCustomError("scenario", "{problems}", {"problems": "\n".join(problems)})
         return self
@@ -770,6 +763,41 @@ class Scenario(Section):
         if sc.body is not None:
             return VehicleDefinition(body=sc.body)
         return self.vehicles[sc.vehicle]
+
+
+def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: EnvironmentSection) -> list[str]:
+    """The GNC's sensor names against the vehicle's sensors and their types."""
+    if gnc.custom_class is not None:
+        return []
+    sensors = {s.name: s.type for s in vehicle.sensors}
+    problems = []
+    nav = gnc.navigation
+    wanted = [("star_tracker", nav.star_tracker), ("gyro", nav.gyro), ("gps", nav.gps),
+              ("accelerometer", nav.accelerometer), ("magnetometer", nav.magnetometer)]
+    for kind, name in wanted:
+        if name is None:
+            continue
+        if name not in sensors:
+            problems.append(f"{where}.navigation.{kind}: the vehicle has no sensor {name!r} "
+                            f"(its sensors: {', '.join(sensors) or 'none'})")
+        elif sensors[name] != kind:
+            problems.append(f"{where}.navigation.{kind}: sensor {name!r} is a {sensors[name]}, not a {kind}")
+    actuators = {a.type for a in vehicle.actuators}
+    if not actuators & {"torquer", "reaction_wheels", "thrusters"}:
+        problems.append(f"{where}: the vehicle has no actuator that gives a torque (torquer, reaction_wheels or "
+                        "thrusters)")
+    dumping = [m.name for m in gnc.modes if m.momentum_dumping]
+    if dumping:
+        if "magnetorquers" not in actuators or "reaction_wheels" not in actuators:
+            problems.append(f"{where}.modes: momentum dumping ({', '.join(dumping)}) needs magnetorquers and "
+                            "reaction_wheels actuators")
+        if nav.magnetometer is None:
+            problems.append(f"{where}.navigation.magnetometer: momentum dumping needs a magnetometer")
+        if gnc.control is not None and gnc.control.momentum_dumping_gain_1_s == 0.0:
+            problems.append(f"{where}.control.momentum_dumping_gain_1_s: momentum dumping needs a positive gain")
+    if "magnetorquers" in actuators and env.magnetic_field.model == "none":
+        problems.append(f"{where}: magnetorquers need environment.magnetic_field (they act on its field)")
+    return problems
 
 
 def _environment_problems(scenario: Scenario) -> list[str]:

@@ -1,0 +1,295 @@
+"""Scenario schema of the avionics: a vehicle's sensors and actuators, a spacecraft's GNC.
+
+Units follow the data sheets a GNC engineer reads (deg/h, deg/sqrt(h), arcsec, nT) and are named in
+each field; ``*_si`` helpers convert. Layout::
+
+    [[vehicles.NAME.sensors]]     type = gyro | star_tracker | sun_sensor | magnetometer | gps | accelerometer
+    [[vehicles.NAME.actuators]]   type = torquer | reaction_wheels | magnetorquers | thrusters
+    [spacecraft.gnc]              rate, delay, navigation, modes and events, control, or a user's class
+
+Every sensor and actuator with no error fields given is ideal: it measures or applies exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+from pydantic_core import PydanticCustomError
+
+from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
+
+DEG_PER_HOUR = math.radians(1.0) / 3600.0  # rad/s
+ARCSEC = math.radians(1.0 / 3600.0)  # rad
+
+
+class SensorBase(Section):
+    name: str = Field(pattern=NAME_PATTERN)
+    rate_hz: float = Field(gt=0.0, description="sampling rate")
+    delay_s: float = Field(0.0, ge=0.0, description="from sampling to the GNC computer")
+
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.rate_hz
+
+
+class GyroSection(SensorBase):
+    """Three-axis rate gyro (IEEE Std 952 error terms), output in B."""
+
+    type: Literal["gyro"]
+    bias_deg_h: Vector3 = [0.0, 0.0, 0.0]
+    angle_random_walk_deg_rt_h: float = Field(0.0, ge=0.0)
+    bias_instability_deg_h: float = Field(0.0, ge=0.0)
+    bias_correlation_time_s: float = Field(100.0, gt=0.0, description="of the bias instability's Gauss-Markov model")
+    rate_random_walk_deg_h_rt_h: float = Field(0.0, ge=0.0)
+    scale_factor_ppm: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_mrad: Annotated[list[float], Field(min_length=6, max_length=6)] = Field(
+        [0.0] * 6, description="small angles xy, xz, yx, yz, zx, zy: axis i sensing axis j")
+    quantisation_deg_s: float = Field(0.0, ge=0.0)
+    saturation_deg_s: float | None = Field(None, gt=0.0)
+
+
+class StarTrackerSection(SensorBase):
+    type: Literal["star_tracker"]
+    orientation: OrientationSection = Field(OrientationSection(), description="sensor frame S in B; boresight z_S")
+    noise_cross_boresight_arcsec: float = Field(0.0, ge=0.0, description="1 sigma, about x_S and y_S")
+    noise_about_boresight_arcsec: float = Field(0.0, ge=0.0, description="1 sigma, about z_S")
+    sun_exclusion_deg: float = Field(0.0, ge=0.0, le=180.0)
+    earth_exclusion_deg: float = Field(0.0, ge=0.0, le=180.0, description="from the central body's limb")
+
+
+class SunSensorSection(SensorBase):
+    type: Literal["sun_sensor"]
+    orientation: OrientationSection = Field(OrientationSection(), description="sensor frame S in B; boresight z_S")
+    field_of_view_deg: float = Field(60.0, gt=0.0, lt=90.0, description="half-angle")
+    noise_deg: float = Field(0.0, ge=0.0, description="1 sigma per angle")
+
+
+class MagnetometerSection(SensorBase):
+    type: Literal["magnetometer"]
+    bias_nT: Vector3 = [0.0, 0.0, 0.0]
+    noise_nT: float = Field(0.0, ge=0.0, description="1 sigma per sample and axis")
+    scale_factor_ppm: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_mrad: Annotated[list[float], Field(min_length=6, max_length=6)] = [0.0] * 6
+    quantisation_nT: float = Field(0.0, ge=0.0)
+    saturation_nT: float | None = Field(None, gt=0.0)
+
+
+class GpsSection(SensorBase):
+    type: Literal["gps"]
+    position_noise_m: float = Field(0.0, ge=0.0, description="1 sigma per axis")
+    velocity_noise_m_s: float = Field(0.0, ge=0.0, description="1 sigma per axis")
+
+
+class AccelerometerSection(SensorBase):
+    type: Literal["accelerometer"]
+    bias_m_s2: Vector3 = [0.0, 0.0, 0.0]
+    velocity_random_walk_m_s_rt_s: float = Field(0.0, ge=0.0)
+    scale_factor_ppm: Vector3 = [0.0, 0.0, 0.0]
+    quantisation_m_s2: float = Field(0.0, ge=0.0)
+    saturation_m_s2: float | None = Field(None, gt=0.0)
+
+
+SensorSection = Annotated[GyroSection | StarTrackerSection | SunSensorSection | MagnetometerSection | GpsSection
+                          | AccelerometerSection, Field(discriminator="type")]
+
+
+class ActuatorBase(Section):
+    name: str = Field(pattern=NAME_PATTERN)
+    rate_hz: float = Field(gt=0.0, description="update rate; what it applies is held in between")
+    delay_s: float = Field(0.0, ge=0.0, description="from command to action, at the actuator's instants")
+
+
+class CommandErrors(Section):
+    """Errors of a vector command: bias, scale factor, white noise, quantisation, saturation."""
+
+    bias: Vector3 = [0.0, 0.0, 0.0]
+    scale_factor: Vector3 = [0.0, 0.0, 0.0]
+    noise: float = Field(0.0, ge=0.0, description="1 sigma per axis and update")
+    quantisation: float = Field(0.0, ge=0.0)
+
+
+class TorquerSection(ActuatorBase):
+    """A generic three-axis torque actuator (ideal by default), in N m."""
+
+    type: Literal["torquer"]
+    errors: CommandErrors = CommandErrors()
+    max_torque_N_m: float | None = Field(None, gt=0.0, description="per axis")
+
+
+class ReactionWheelsSection(ActuatorBase):
+    """Drive electronics of some of the vehicle's wheels (three orthogonal, a pyramid, ...): the body
+    torque command is distributed by the pseudo-inverse of their axes."""
+
+    type: Literal["reaction_wheels"]
+    wheels: list[str] = Field(min_length=3, description="names of [[vehicles.NAME.wheels]] entries")
+    errors: CommandErrors = CommandErrors()
+
+
+class MagnetorquersSection(ActuatorBase):
+    """Three torque rods along B's axes, in A m^2."""
+
+    type: Literal["magnetorquers"]
+    max_dipole_A_m2: float = Field(gt=0.0, description="per rod")
+    errors: CommandErrors = CommandErrors()
+
+
+class ThrusterSection(Section):
+    position_G_m: Vector3
+    direction_G: Vector3 = Field(description="of the force on the spacecraft (need not be unit length)")
+
+    @model_validator(mode="after")
+    def _direction(self) -> ThrusterSection:
+        if float(np.linalg.norm(self.direction_G)) < 1e-9:
+            raise PydanticCustomError("thruster", "expected a non-zero direction_G")
+        return self
+
+
+class ThrustersSection(ActuatorBase):
+    """On/off thrusters with pulse-width modulation; the rate is the PWM period."""
+
+    type: Literal["thrusters"]
+    thrust_N: float = Field(gt=0.0)
+    specific_impulse_s: float = Field(gt=0.0)
+    minimum_impulse_bit_N_s: float = Field(0.0, ge=0.0)
+    pwm_resolution_s: float = Field(0.01, gt=0.0)
+    command: Literal["force", "torque", "force_and_torque"] = "force_and_torque"
+    thrusters: list[ThrusterSection] = Field(min_length=1)
+    propellant_kg: float = Field(0.0, ge=0.0, description="burnt from the spacecraft's mass (0: not tracked)")
+    tank_radius_m: float = Field(0.0, ge=0.0, description="propellant inertia: a uniform sphere of this radius "
+                                                          "at the centre of mass")
+
+
+ActuatorSection = Annotated[TorquerSection | ReactionWheelsSection | MagnetorquersSection | ThrustersSection,
+                            Field(discriminator="type")]
+
+
+class AttitudeFilterSection(Section):
+    """Tuning of the attitude filter (MEKF); by default it takes its noise terms from the sensors."""
+
+    initial_attitude_error_deg: Vector3 = Field(
+        [0.0, 0.0, 0.0], description="rotation (B axes) added to the first star-tracker fix, to show convergence")
+    initial_attitude_sigma_deg: float = Field(1.0, gt=0.0)
+    initial_bias_sigma_deg_h: float = Field(10.0, gt=0.0)
+
+
+class OrbitFilterSection(Section):
+    """Tuning of the position/velocity EKF."""
+
+    unmodelled_acceleration_psd: float = Field(1e-10, ge=0.0, description="(m/s^2)^2/Hz")
+    initial_position_sigma_m: float = Field(100.0, gt=0.0)
+    initial_velocity_sigma_m_s: float = Field(1.0, gt=0.0)
+
+
+class NavigationSection(Section):
+    attitude: Literal["ideal", "filter"] = Field("ideal", description="ideal: the measurements as they are")
+    orbit: Literal["none", "ideal", "filter"] = "none"
+    star_tracker: str | None = None
+    gyro: str | None = None
+    gps: str | None = None
+    accelerometer: str | None = None
+    magnetometer: str | None = None
+    attitude_filter: AttitudeFilterSection = AttitudeFilterSection()
+    orbit_filter: OrbitFilterSection = OrbitFilterSection()
+
+
+class ModeSection(Section):
+    name: str = Field(pattern=NAME_PATTERN)
+    guidance: Literal["inertial", "nadir", "sun", "slew"]
+    target: OrientationSection = Field(OrientationSection(), description="inertial, slew: R in I; nadir: R in LVLH")
+    sun_axis_B: Vector3 = [0.0, 0.0, 1.0]
+    max_rate_deg_s: float = Field(1.0, gt=0.0, description="slew")
+    max_acceleration_deg_s2: float = Field(0.1, gt=0.0, description="slew")
+    momentum_dumping: bool = False
+
+
+class EventSection(Section):
+    to_mode: str
+    at_s: float | None = Field(None, ge=0.0)
+    quantity: Literal["mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s"] | None = None
+    below: float | None = None
+    above: float | None = None
+    hold_s: float = Field(0.0, ge=0.0)
+    from_mode: str | None = None
+
+    @model_validator(mode="after")
+    def _one_trigger(self) -> EventSection:
+        if (self.at_s is None) == (self.quantity is None):
+            raise PydanticCustomError("event", "an event has either at_s or a quantity with below/above")
+        if self.quantity is not None and (self.below is None) == (self.above is None):
+            raise PydanticCustomError("event", "a condition gives one of below or above")
+        return self
+
+
+class ControlSection(Section):
+    """PD or PID on the quaternion error: gains given directly, or from a bandwidth and damping."""
+
+    natural_frequency_hz: float | None = Field(None, gt=0.0)
+    damping_ratio: float = Field(0.7, gt=0.0)
+    kp_N_m_rad: float | Vector3 | None = None
+    kd_N_m_s_rad: float | Vector3 | None = None
+    ki_N_m_rad_s: float | Vector3 = 0.0
+    max_torque_N_m: float | None = Field(None, gt=0.0)
+    gyroscopic_feedforward: bool = True
+    momentum_dumping_gain_1_s: float = Field(0.0, ge=0.0)
+
+    @model_validator(mode="after")
+    def _gains(self) -> ControlSection:
+        direct = self.kp_N_m_rad is not None or self.kd_N_m_s_rad is not None
+        if direct == (self.natural_frequency_hz is not None):
+            raise PydanticCustomError("control", "give natural_frequency_hz, or kp_N_m_rad and kd_N_m_s_rad")
+        if direct and (self.kp_N_m_rad is None or self.kd_N_m_s_rad is None):
+            raise PydanticCustomError("control", "kp_N_m_rad and kd_N_m_s_rad go together")
+        for gain in (self.kp_N_m_rad, self.kd_N_m_s_rad, self.ki_N_m_rad_s):
+            if gain is not None and np.any(np.asarray(gain) < 0.0):
+                raise PydanticCustomError("control", "gains must not be negative")
+        return self
+
+
+class GncSection(Section):
+    """The spacecraft's GNC computer: the library GNC, or a user's own class."""
+
+    rate_hz: float = Field(10.0, gt=0.0)
+    delay_s: float = Field(0.0, ge=0.0, description="from the computer's cycle to the actuators")
+    custom_class: str | None = Field(None, description="'module:Class' or 'file.py:Class' (relative to the "
+                                                       "scenario file); needs allow_user_code = true")
+    allow_user_code: bool = Field(False, description="explicit opt-in to run the named Python class")
+    parameters: dict[str, Any] = Field(default_factory=dict, description="passed to the custom class as given")
+    navigation: NavigationSection = NavigationSection()
+    modes: list[ModeSection] = Field(default_factory=list)
+    initial_mode: str | None = None
+    events: list[EventSection] = Field(default_factory=list)
+    control: ControlSection | None = None
+
+    @model_validator(mode="after")
+    def _complete(self) -> GncSection:
+        if self.custom_class is not None:
+            if not self.allow_user_code:
+                raise PydanticCustomError("gnc", "custom_class runs your Python code: set allow_user_code = true "
+                                                 "to allow it")
+            if ":" not in self.custom_class:
+                raise PydanticCustomError("gnc", "custom_class is 'module:Class' or 'file.py:Class'")
+            return self
+        if not self.modes:
+            raise PydanticCustomError("gnc", "the library GNC needs at least one [[spacecraft.gnc.modes]]")
+        if self.control is None:
+            raise PydanticCustomError("gnc", "the library GNC needs a [spacecraft.gnc.control] table")
+        names = [m.name for m in self.modes]
+        if self.initial_mode is not None and self.initial_mode not in names:
+            raise PydanticCustomError("gnc", "initial_mode {mode!r} is not one of the modes ({names})",
+                                      {"mode": self.initial_mode, "names": ", ".join(names)})
+        for event in self.events:
+            for mode in (event.to_mode, event.from_mode):
+                if mode is not None and mode not in names:
+                    raise PydanticCustomError("gnc", "an event names mode {mode!r}, not one of the modes ({names})",
+                                              {"mode": mode, "names": ", ".join(names)})
+        nav = self.navigation
+        if nav.star_tracker is None or nav.gyro is None:
+            raise PydanticCustomError("gnc", "navigation needs star_tracker and gyro (sensor names)")
+        if nav.orbit != "none" and nav.gps is None:
+            raise PydanticCustomError("gnc", "orbit navigation needs gps (a sensor name)")
+        if any(m.guidance == "nadir" for m in self.modes) and nav.orbit == "none":
+            raise PydanticCustomError("gnc", "nadir guidance needs orbit navigation: set navigation.orbit")
+        return self

@@ -1,0 +1,53 @@
+"""Building blocks shared by the scenario schema's modules: the strict base table, 3-vectors,
+names, orientations."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
+
+from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
+
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
+
+
+class Section(BaseModel):
+    """Base of every table: unknown keys are errors, values are checked on assignment too."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class OrientationSection(Section):
+    """A frame's orientation relative to its parent: a quaternion or Euler angles (default: aligned)."""
+
+    q: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
+    euler_sequence: str | None = None
+    euler_angles_deg: Vector3 | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> OrientationSection:
+        if self.q is not None and (self.euler_sequence is not None or self.euler_angles_deg is not None):
+            raise PydanticCustomError("orientation", "give q or Euler angles, not both")
+        if (self.euler_sequence is None) != (self.euler_angles_deg is None):
+            raise PydanticCustomError("orientation", "euler_sequence and euler_angles_deg go together")
+        if self.euler_sequence is not None and self.euler_sequence not in EULER_SEQUENCES:
+            raise PydanticCustomError("orientation", "euler_sequence must be one of {seqs}",
+                                      {"seqs": ", ".join(EULER_SEQUENCES)})
+        if self.q is not None and abs(math.sqrt(sum(c * c for c in self.q)) - 1.0) > 1e-6:
+            raise PydanticCustomError("orientation", "expected a unit quaternion q")
+        return self
+
+    def matrix(self) -> np.ndarray:
+        """C_PC: child components to parent components."""
+        from ..frames.quaternion import quat_to_matrix
+
+        if self.q is not None:
+            return quat_to_matrix(np.asarray(self.q) / np.linalg.norm(self.q))
+        if self.euler_sequence is not None:
+            return euler_to_matrix(self.euler_sequence, np.radians(self.euler_angles_deg)).T
+        return np.eye(3)
