@@ -14,6 +14,7 @@ import exudyn as exu
 import numpy as np
 from exudyn.utilities import MarkerBodyPosition
 
+from .avionics.loop import AvionicsLoop
 from .bodies.appendages import (
     FlexibleAppendageItems,
     RigidAppendageItems,
@@ -22,8 +23,8 @@ from .bodies.appendages import (
     joint_rotation,
 )
 from .bodies.applied_loads import StepTorque
-from .bodies.central_gravity import add_central_gravity
-from .bodies.held_loads import HeldLoad, add_held_load, add_held_load_on_tree
+from .bodies.central_gravity import CentralGravityItems, add_central_gravity
+from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_held_load_on_tree
 from .bodies.joint_control import JointControl
 from .bodies.kinematic_tree import TreeSpacecraft, add_tree_spacecraft
 from .bodies.rigid import RigidBodyItems, add_rigid_body, rigid_body_node_type
@@ -43,6 +44,7 @@ from .scenario.instantiate import (
     make_planet,
     make_planet_rotation,
 )
+from .scenario.instantiate_avionics import make_avionics
 from .scenario.schema import Scenario
 
 
@@ -58,6 +60,10 @@ class BuiltSpacecraft:
     com_G: np.ndarray = field(default_factory=lambda: np.zeros(3))  # the central body's centre of mass in G
     tree: TreeSpacecraft | None = None
     joint_control: JointControl | None = None
+    gravity: CentralGravityItems | None = None
+    avionics: AvionicsLoop | None = None
+    actuator_load: HeldLoad | None = None  # the avionics' force and torque, held between their updates
+    propellant: PropellantTank | None = None
 
     @property
     def total_mass(self) -> float:
@@ -65,6 +71,21 @@ class BuiltSpacecraft:
             return self.tree.total_mass
         return self.mass + sum(a.mass for a in self.rigid_appendages) + sum(
             a.modeset.total_mass for a in self.flexible_appendages)
+
+
+@dataclass
+class PropellantTank:
+    """The thrusters' propellant in the central body: a uniform sphere of ``radius`` at its centre of
+    mass (slosh and the centre-of-mass shift left out). ``dry_mass``, ``dry_inertia_B``: the central
+    body without it."""
+
+    dry_mass: float
+    dry_inertia_B: np.ndarray
+    radius: float
+
+    def mass_properties(self, propellant: float) -> tuple[float, np.ndarray]:
+        return (self.dry_mass + propellant,
+                self.dry_inertia_B + propellant * 0.4 * self.radius**2 * np.eye(3))
 
 
 @dataclass
@@ -141,28 +162,80 @@ def build(scenario: Scenario) -> BuiltSystem:
         if vehicle.is_tree:
             tree = add_tree_spacecraft(mbs, vehicle, hub_mass, hub_inertia, hub_com_G, r_I, v_I, C_IB,
                                        instance.attitude.omega_B_si, instance.name)
+            gravity_items = None
             if gravity is not None:
                 gravity_items = add_central_gravity(mbs, planet_marker, tree.com_marker, tree.total_mass, gravity)
                 keep_alive += gravity_items.keep_alive
             held = [add_held_load_on_tree(mbs, tree.com_body, p) for p in loads]
             control = JointControl.from_scenario(tree, instance, scenario.simulation)
+            actuator_load = add_actuator_load(mbs, tree.com_body, None) if _has_avionics(vehicle, instance) else None
             built_spacecraft.append(BuiltSpacecraft(instance.name, tree.hub_mass, tree.hub_inertia_B, None, held,
-                                                    com_G=hub_com_G, tree=tree, joint_control=control))
+                                                    com_G=hub_com_G, tree=tree, joint_control=control,
+                                                    gravity=gravity_items, actuator_load=actuator_load))
             continue
+        tank = None
+        propellant = sum(a.propellant_kg for a in vehicle.actuators if a.type == "thrusters")
+        if propellant > 0.0:
+            radius = max(a.tank_radius_m for a in vehicle.actuators if a.type == "thrusters")
+            tank = PropellantTank(hub_mass, hub_inertia, radius)
+            hub_mass, hub_inertia = tank.mass_properties(propellant)
         body = add_rigid_body(
             mbs, hub_mass, hub_inertia, r_I, v_I, C_IB, instance.attitude.omega_B_si, node_type,
             name=instance.name)
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
         total_mass = body.mass + sum(a.mass for a in rigid) + sum(a.modeset.total_mass for a in flexible)
+        gravity_items = None
         if gravity is not None:
             # The central gravity acts on the whole spacecraft's mass at the central body's centre of
             # mass: the tidal difference across the appendages (1e-7 of g over 10 m in LEO) is left out.
             gravity_items = add_central_gravity(mbs, planet_marker, body.marker, total_mass, gravity)
             keep_alive += gravity_items.keep_alive
         held = [add_held_load(mbs, body.body, p) for p in loads]
+        actuator_load = add_actuator_load(mbs, body.body, body.body) if _has_avionics(vehicle, instance) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
-                                                hub_com_G))
+                                                hub_com_G, gravity=gravity_items, actuator_load=actuator_load,
+                                                propellant=tank))
 
     mbs.Assemble()
+    for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
+        vehicle = scenario.vehicle_of(instance)
+        if _has_avionics(vehicle, instance):
+            mass, inertia_B = nominal_mass_properties(mbs, sc)
+            sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.com_G, planet.gm,
+                                        onboard_sun(epoch, planet))
     return BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
                        ephemeris, probe, keep_alive)
+
+
+def _has_avionics(vehicle, instance) -> bool:
+    return bool(vehicle.sensors or vehicle.actuators or instance.gnc is not None)
+
+
+def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[float, np.ndarray]:
+    """Mass (kg) and inertia about the system's centre of mass (kg m^2, B) of the spacecraft as
+    built: what its flight software is told (undeformed appendages, joints at their initial angles)."""
+    from .environment.perturbations import BodyState
+    from .multibody_outputs import tree_sample
+    from .post import flexible_energy as fe
+
+    if sc.tree is not None:
+        hub = BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
+        six = tree_sample(mbs, sc, hub)["system_inertia_G"]
+        xx, yy, zz, xy, xz, yz = six
+        return sc.tree.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
+    rigid += [fe.RigidPart(a.mass, a.com_B, a.inertia_cm_B) for a in sc.rigid_appendages]
+    flexible = [(fe.FlexiblePart(a.modeset.grid_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
+                 np.zeros(a.modeset.n_modes)) for a in sc.flexible_appendages]
+    mass, _, inertia = fe.mass_properties(rigid, flexible)
+    return mass, inertia
+
+
+def onboard_sun(epoch: Epoch, planet: Planet):
+    """The flight software's Sun model (low-order ephemeris), as a function of t; None without one."""
+    from .environment.ephemerides import make_ephemeris
+
+    if planet.ephemeris_name is None:
+        return None
+    ephemeris = make_ephemeris("low_order", epoch, planet.ephemeris_name)
+    return lambda t: ephemeris.position_I("sun", t)

@@ -30,6 +30,8 @@ from numpy.typing import NDArray
 from tqdm import tqdm
 
 from .assembly import BuiltSpacecraft, BuiltSystem
+from .avionics_outputs import avionics_channels, avionics_sample, make_truth
+from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
 from .frames.quaternion import matrix_to_quat
@@ -174,10 +176,12 @@ class Simulation:
         self.sim = built.scenario.simulation
         self.held = [(sc, load) for sc in built.spacecraft for load in sc.held_loads]
         self.controls = [sc.joint_control for sc in built.spacecraft if sc.joint_control is not None]
+        self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
         self.times, self.is_output, self.due = schedule(
             self.sim.duration_s, self.sim.output_step_s,
             [update_times(load.perturbation, self.sim.duration_s) for _, load in self.held]
-            + [control.update_times(self.sim.duration_s) for control in self.controls])
+            + [control.update_times(self.sim.duration_s) for control in self.controls]
+            + [sc.avionics.update_times(self.sim.duration_s) for sc in self.avionics])
 
     def channels(self) -> dict[str, list[ChannelSpec]]:
         """State, environment and held-load channels of every spacecraft."""
@@ -203,6 +207,8 @@ class Simulation:
                 specs += [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
             if sc.tree is not None:
                 specs += tree_channels(sc.tree)
+            if sc.avionics is not None:
+                specs += avionics_channels(sc)
             out[sc.name] = specs
         return out
 
@@ -234,8 +240,37 @@ class Simulation:
             load.set(self.built.mbs, force_I, torque_B)
         for sc in self.built.spacecraft:
             if sc.tree is not None and sc.name in states:
-                sc.tree.set_held_loads(self.built.mbs, sum((load.force_I for load in sc.held_loads), np.zeros(3)),
-                                       sum((load.torque_B for load in sc.held_loads), np.zeros(3)))
+                self.push_tree_loads(sc)
+
+    def push_tree_loads(self, sc: BuiltSpacecraft) -> None:
+        """The sums of a tree spacecraft's held loads (environment and actuators) into its tree."""
+        loads = sc.held_loads + ([sc.actuator_load] if sc.actuator_load is not None else [])
+        sc.tree.set_held_loads(self.built.mbs, sum((load.force_I for load in loads), np.zeros(3)),
+                               sum((load.torque_B for load in loads), np.zeros(3)))
+
+    def update_avionics(self, t: float, due: NDArray[np.bool_], ctx: EnvironmentContext) -> None:
+        """Run each due spacecraft's sensors, GNC and actuators on its true state; set what the
+        actuators apply into exudyn (held loads, wheel motor torques, the mass after a burn)."""
+        mbs = self.built.mbs
+        for sc, is_due in zip(self.avionics, due, strict=True):
+            if not is_due:
+                continue
+            state = self.body_state(sc)
+            truth = make_truth(self.built, sc, ctx, state)
+            applied = sc.avionics.step(t, truth)
+            sc.actuator_load.set(mbs, state.C_IB @ applied.force_B, applied.torque_B)
+            if sc.tree is not None:
+                self.push_tree_loads(sc)
+                if applied.wheel_torques:
+                    sc.joint_control.set_avionics_torques(mbs, t, applied.wheel_torques)
+            if sc.propellant is not None:
+                left = sum(thrusters.propellant_mass for thrusters in sc.avionics.thrusters)
+                mass, inertia = sc.propellant.mass_properties(left)
+                if mass != sc.mass:
+                    set_rigid_body_mass(mbs, sc.body.body, mass, inertia)
+                    if sc.gravity is not None:
+                        sc.gravity.set_mass(mbs, sc.total_mass - sc.mass + mass)
+                    sc.mass, sc.inertia_B = mass, inertia
 
     def update_controls(self, t: float, due: NDArray[np.bool_]) -> None:
         for control, is_due in zip(self.controls, due, strict=True):
@@ -265,6 +300,8 @@ class Simulation:
                 out.update(self.energy_sample(sc, state))
             if sc.tree is not None:
                 out.update({(sc.name, key): value for key, value in tree_sample(self.built.mbs, sc, state).items()})
+            if sc.avionics is not None:
+                out.update({(sc.name, key): value for key, value in avionics_sample(sc, state).items()})
         return out
 
     def energy_sample(self, sc: BuiltSpacecraft, state: BodyState) -> dict[tuple[str, str], NDArray[np.float64]]:
@@ -320,12 +357,17 @@ class Simulation:
         bar = tqdm(total=float(self.sim.duration_s), unit="s sim", disable=not progress, leave=False,
                    bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
         times, is_output, due = self.times, self.is_output, self.due
+        if any(sc.propellant is not None for sc in self.avionics):
+            settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as the thrusters burn
+        n_held, n_controls = len(self.held), len(self.controls)
+        controls = slice(n_held, n_held + n_controls)
+        avionics = slice(n_held + n_controls, None)
         try:
             with _sigint_as_flag() as interrupt:
                 ctx = self.context(0.0)
-                n_held = len(self.held)
-                self.update_controls(0.0, due[0, n_held:])
+                self.update_controls(0.0, due[0, controls])
                 self.update_loads(0.0, due[0, :n_held], ctx)
+                self.update_avionics(0.0, due[0, avionics], ctx)
                 if not solver.InitializeSolver(mbs, settings):
                     raise SimulationError(f"exudyn could not initialise the solver: {solver.GetErrorString()}")
                 if writer is not None:
@@ -342,8 +384,9 @@ class Simulation:
                                               f"{solver.GetErrorString() or 'no error text'}")
                     ctx = self.context(t_next)
                     if due[i].any():  # first, so that a sample shows the loads held from its instant on
-                        self.update_controls(t_next, due[i, n_held:])
+                        self.update_controls(t_next, due[i, controls])
                         self.update_loads(t_next, due[i, :n_held], ctx)
+                        self.update_avionics(t_next, due[i, avionics], ctx)
                     if is_output[i]:
                         if writer is not None:
                             writer.append(t_next, self.sample(ctx))

@@ -43,3 +43,23 @@ def add_held_load_on_tree(mbs: exu.MainSystem, com_body: int, perturbation: Pert
     joins the others in the tree's one torque load."""
     force = mbs.CreateForce(itemNumber=com_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=False)
     return HeldLoad(perturbation, int(force), None, np.zeros(3), np.zeros(3))
+
+
+@dataclass(frozen=True)
+class ActuatorLoadSource:
+    """Stands for the avionics' actuators as the source of a held load (they set it themselves)."""
+
+    name: str = "actuators"
+
+    def update_times(self, duration: float) -> np.ndarray:
+        return np.zeros(0)
+
+
+def add_actuator_load(mbs: exu.MainSystem, force_body: int, torque_body: int | None) -> HeldLoad:
+    """The held force (on ``force_body``, in I) and torque (on ``torque_body``, in B; None: a tree's
+    summed torque load) of a spacecraft's actuators."""
+    force = mbs.CreateForce(itemNumber=force_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=False)
+    torque = None
+    if torque_body is not None:
+        torque = int(mbs.CreateTorque(itemNumber=torque_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
+    return HeldLoad(ActuatorLoadSource(), int(force), torque, np.zeros(3), np.zeros(3))

@@ -44,6 +44,7 @@ class JointControl:
     rebase_check_interval_s: float = 1.0
     speed_check_interval_s: float = 0.1
     name: str = "joint_control"
+    avionics_torques: dict[int, float] = field(default_factory=dict)  # wheel motor torques from the GNC, N m
 
     @classmethod
     def from_scenario(cls, tree: TreeSpacecraft, instance: SpacecraftInstance,
@@ -67,7 +68,7 @@ class JointControl:
 
     def wheel_torques(self, t: float, q_t: FloatArray) -> dict[int, float]:
         """Motor torque per wheel coordinate at t, within the wheel's torque and speed limits."""
-        torques: dict[int, float] = {}
+        torques: dict[int, float] = dict(self.avionics_torques)
         for command in self.wheel_commands:
             if command.start <= t < (command.end if command.end is not None else math.inf):
                 torques[command.coordinate] = torques.get(command.coordinate, 0.0) + command.torque
@@ -90,5 +91,12 @@ class JointControl:
         if self.tree.needs_rebase(mbs):
             self.tree.rebase(mbs)
         self.tree.set_references(mbs, t)
+        _, q_t = self.tree.coordinates(mbs)
+        self.tree.set_joint_forces(mbs, self.wheel_torques(t, q_t))
+
+    def set_avionics_torques(self, mbs: exu.MainSystem, t: float, torques: dict[str, float]) -> None:
+        """Wheel motor torques (N m, by wheel name) that the actuators apply from t on."""
+        by_name = {joint.name: joint.coordinate for joint in self.tree.joints}
+        self.avionics_torques = {by_name[name]: value for name, value in torques.items()}
         _, q_t = self.tree.coordinates(mbs)
         self.tree.set_joint_forces(mbs, self.wheel_torques(t, q_t))

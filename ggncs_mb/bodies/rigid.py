@@ -53,3 +53,14 @@ def add_rigid_body(mbs: exu.MainSystem, mass: float, inertia_B: ArrayLike, r_I: 
     node = mbs.GetObject(body)["nodeNumber"]
     marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     return RigidBodyItems(node=int(node), body=int(body), marker=int(marker), mass=float(mass))
+
+
+def set_rigid_body_mass(mbs: exu.MainSystem, body: int, mass: float, inertia_B: ArrayLike) -> None:
+    """New mass (kg) and inertia about the centre of mass (kg m^2, B) of a rigid body during a run.
+
+    The explicit solvers must then not reuse their first mass matrix
+    (``timeIntegration.reuseConstantMassMatrix = False``; measured: with it True a change is ignored).
+    """
+    inertia = RigidBodyInertia(mass=float(mass), inertiaTensor=np.asarray(inertia_B, dtype=float))
+    mbs.SetObjectParameter(body, "mass", float(mass))
+    mbs.SetObjectParameter(body, "inertia", list(inertia.GetInertia6D()))

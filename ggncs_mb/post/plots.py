@@ -14,6 +14,7 @@ from ..results import Results
 from ..scenario.instantiate import make_epoch, make_gravity, make_planet, make_planet_rotation
 from .attitude import rotational_kinetic_energy
 from .figure_files import save_figure
+from .gnc_figures import plot_pointing
 from .orbit import ground_track, orbital_energy, osculating_elements, split_longitude
 from .world_map import world_outline_rings
 
@@ -235,6 +236,7 @@ PLOTTERS = {
     "perturbations": plot_perturbations,
     "power_balance": plot_power_balance,
     "elastic": plot_elastic,
+    "pointing": plot_pointing,
 }
 
 

@@ -684,7 +684,7 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic")
+              "power_balance", "elastic", "pointing")
 
 
 class OutputsSection(Section):

@@ -1,0 +1,286 @@
+"""Scenario sections -> avionics blocks: a spacecraft's sensors, actuators and GNC, and their loop.
+
+Each block gets its own random stream, keyed by its path (``spacecraft/sensors/name``), from the
+scenario's ``simulation.seed``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..avionics.actuators import (
+    ActuatorErrors,
+    Magnetorquers,
+    ReactionWheelAssembly,
+    Thrusters,
+    ThrusterSpec,
+    Torquer,
+    WheelSpec,
+)
+from ..avionics.control import MomentumDumping, PidController, gain_matrix, gains_from_bandwidth
+from ..avionics.gnc import (
+    FilteredAttitudeNavigation,
+    FilteredOrbitNavigation,
+    GncConfig,
+    IdealAttitudeNavigation,
+    IdealOrbitNavigation,
+    LibraryGnc,
+    Mode,
+    interface_problems,
+)
+from ..avionics.guidance import InertialPointing, NadirPointing, Slew, SunPointing
+from ..avionics.loop import AvionicsLoop, ScheduledSensor
+from ..avionics.mission import Event, MissionManager
+from ..avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
+from ..avionics.streams import block_stream
+from .avionics_schema import ARCSEC, DEG_PER_HOUR, CommandErrors, GncSection
+from .schema import Scenario, SpacecraftInstance, VehicleDefinition
+
+NANOTESLA = 1e-9
+
+
+class AvionicsBuildError(ValueError):
+    """A block could not be made from its (schema-valid) section; the message names the field."""
+
+
+def _misalignment(values: list[float]) -> np.ndarray:
+    xy, xz, yx, yz, zx, zy = (1e-3 * v for v in values)
+    return np.array([[0.0, xy, xz], [yx, 0.0, yz], [zx, zy, 0.0]])
+
+
+def make_sensor(section: Any, rng: np.random.Generator) -> Any:
+    """The sensor block of a sensor section (SI parameters)."""
+    kind = section.type
+    if kind == "gyro":
+        return Gyro(rng, section.name, bias=np.asarray(section.bias_deg_h) * DEG_PER_HOUR,
+                    angle_random_walk=math.radians(section.angle_random_walk_deg_rt_h) / 60.0,
+                    bias_instability=section.bias_instability_deg_h * DEG_PER_HOUR,
+                    bias_correlation_time_s=section.bias_correlation_time_s,
+                    rate_random_walk=section.rate_random_walk_deg_h_rt_h * DEG_PER_HOUR / 60.0,
+                    scale_factor=np.asarray(section.scale_factor_ppm) * 1e-6,
+                    misalignment=_misalignment(section.misalignment_mrad),
+                    quantisation=math.radians(section.quantisation_deg_s),
+                    saturation=None if section.saturation_deg_s is None else math.radians(section.saturation_deg_s))
+    if kind == "star_tracker":
+        return StarTracker(rng, section.name, C_BS=section.orientation.matrix(),
+                           noise_cross_boresight=section.noise_cross_boresight_arcsec * ARCSEC,
+                           noise_about_boresight=section.noise_about_boresight_arcsec * ARCSEC,
+                           sun_exclusion_angle=math.radians(section.sun_exclusion_deg) or None,
+                           earth_exclusion_angle=math.radians(section.earth_exclusion_deg) or None)
+    if kind == "sun_sensor":
+        return SunSensor(rng, section.name, C_BS=section.orientation.matrix(),
+                         fov_half_angle=math.radians(section.field_of_view_deg), noise=math.radians(section.noise_deg))
+    if kind == "magnetometer":
+        return Magnetometer(rng, section.name, bias=np.asarray(section.bias_nT) * NANOTESLA,
+                            noise=section.noise_nT * NANOTESLA,
+                            scale_factor=np.asarray(section.scale_factor_ppm) * 1e-6,
+                            misalignment=_misalignment(section.misalignment_mrad),
+                            quantisation=section.quantisation_nT * NANOTESLA,
+                            saturation=None if section.saturation_nT is None else section.saturation_nT * NANOTESLA)
+    if kind == "gps":
+        return GpsReceiver(rng, section.name, position_noise=section.position_noise_m,
+                           velocity_noise=section.velocity_noise_m_s)
+    if kind == "accelerometer":
+        return Accelerometer(rng, section.name, bias=section.bias_m_s2,
+                             velocity_random_walk=section.velocity_random_walk_m_s_rt_s,
+                             scale_factor=np.asarray(section.scale_factor_ppm) * 1e-6,
+                             quantisation=section.quantisation_m_s2, saturation=section.saturation_m_s2)
+    raise AvionicsBuildError(f"unknown sensor type {kind!r}")
+
+
+def _errors(errors: CommandErrors, delay_s: float, saturation: float | None,
+            rng: np.random.Generator) -> ActuatorErrors:
+    return ActuatorErrors(bias=np.asarray(errors.bias, dtype=float), scale_factor=np.asarray(errors.scale_factor),
+                          noise_std=errors.noise, delay_s=delay_s, quantisation=errors.quantisation,
+                          saturation=saturation, rng=rng)
+
+
+def wheel_specs(vehicle: VehicleDefinition) -> dict[str, WheelSpec]:
+    """Every wheel of the vehicle as the drive electronics know it (axes in B: B's axes are G's)."""
+    return {w.name: WheelSpec(w.name, w.axis_unit_G, w.spin_inertia_kg_m2, w.max_torque_N_m,
+                              None if w.max_speed_rpm is None else w.max_speed_rpm * 2.0 * math.pi / 60.0)
+            for w in vehicle.wheels}
+
+
+def make_actuator(section: Any, vehicle: VehicleDefinition, com_G: np.ndarray, rng: np.random.Generator) -> Any:
+    period = 1.0 / section.rate_hz
+    kind = section.type
+    if kind == "torquer":
+        return Torquer(section.name, period, _errors(section.errors, section.delay_s, section.max_torque_N_m, rng))
+    if kind == "magnetorquers":
+        return Magnetorquers(section.name, period,
+                             _errors(section.errors, section.delay_s, section.max_dipole_A_m2, rng))
+    if kind == "reaction_wheels":
+        specs = wheel_specs(vehicle)
+        try:
+            return ReactionWheelAssembly(section.name, period, [specs[name] for name in section.wheels],
+                                         _errors(section.errors, section.delay_s, None, rng))
+        except ValueError as exc:
+            raise AvionicsBuildError(f"actuators.{section.name}.wheels: {exc}") from None
+    if kind == "thrusters":
+        thrusters = [ThrusterSpec(np.asarray(t.position_G_m, dtype=float) - com_G,
+                                  np.asarray(t.direction_G, dtype=float) / np.linalg.norm(t.direction_G))
+                     for t in section.thrusters]
+        return Thrusters(section.name, period, section.pwm_resolution_s, section.thrust_N, section.specific_impulse_s,
+                         section.minimum_impulse_bit_N_s, thrusters, section.command,
+                         propellant_mass=section.propellant_kg if section.propellant_kg > 0.0 else math.inf)
+    raise AvionicsBuildError(f"unknown actuator type {kind!r}")
+
+
+def _guidance(mode: Any, sun_position_I: Any) -> Any:
+    q = np.asarray(_quat(mode.target.matrix()))
+    if mode.guidance == "inertial":
+        return InertialPointing(q)
+    if mode.guidance == "nadir":
+        return NadirPointing(q)
+    if mode.guidance == "sun":
+        return SunPointing(sun_position_I, np.asarray(mode.sun_axis_B, dtype=float))
+    return Slew(q, math.radians(mode.max_rate_deg_s), math.radians(mode.max_acceleration_deg_s2))
+
+
+def _quat(C: np.ndarray) -> np.ndarray:
+    from ..frames.quaternion import matrix_to_quat
+
+    return matrix_to_quat(C)
+
+
+def load_user_class(spec: str, base_dir: Path | None) -> type:
+    """The class named by 'module:Class' or 'file.py:Class' (a file relative to the scenario's folder)."""
+    module_name, _, class_name = spec.rpartition(":")
+    try:
+        if module_name.endswith(".py"):
+            path = Path(module_name)
+            if not path.is_absolute() and base_dir is not None:
+                path = base_dir / path
+            if not path.is_file():
+                raise AvionicsBuildError(f"gnc.custom_class: no file {path}")
+            loader_spec = importlib.util.spec_from_file_location(f"ggncs_user_gnc_{path.stem}", path)
+            module = importlib.util.module_from_spec(loader_spec)
+            sys.modules[loader_spec.name] = module
+            loader_spec.loader.exec_module(module)
+        else:
+            module = importlib.import_module(module_name)
+    except AvionicsBuildError:
+        raise
+    except Exception as exc:  # the user's module failed to import: say so, with its own message
+        raise AvionicsBuildError(f"gnc.custom_class: could not import {module_name!r}: {exc}") from None
+    cls = getattr(module, class_name, None)
+    if not isinstance(cls, type):
+        raise AvionicsBuildError(f"gnc.custom_class: {module_name!r} has no class {class_name!r}")
+    problems = interface_problems(cls)
+    if problems:
+        raise AvionicsBuildError(f"gnc.custom_class: {spec} does not implement the GNC interface: "
+                                 + "; ".join(problems))
+    return cls
+
+
+def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, base_dir: Path | None,
+             sun_position_I: Any) -> Any:
+    if gnc.custom_class is not None:
+        cls = load_user_class(gnc.custom_class, base_dir)
+        try:
+            instance = cls(config)
+        except Exception as exc:
+            raise AvionicsBuildError(f"gnc.custom_class: {gnc.custom_class}({{config}}) failed: {exc}") from None
+        if not hasattr(instance, "telemetry_channels"):
+            raise AvionicsBuildError(f"gnc.custom_class: {gnc.custom_class} has no telemetry_channels")
+        return instance
+    sensors = {s.name: s for s in vehicle.sensors}
+    nav = gnc.navigation
+    if nav.attitude == "ideal":
+        attitude = IdealAttitudeNavigation(nav.star_tracker, nav.gyro)
+    else:
+        make_filter = _attitude_filter_factory(nav, sensors[nav.gyro], sensors[nav.star_tracker])
+        attitude = FilteredAttitudeNavigation(nav.star_tracker, nav.gyro, make_filter)
+    orbit = None
+    if nav.orbit == "ideal":
+        orbit = IdealOrbitNavigation(nav.gps, config.mu)
+    elif nav.orbit == "filter":
+        accelerometer = sensors.get(nav.accelerometer) if nav.accelerometer else None
+        orbit = FilteredOrbitNavigation(nav.gps, _orbit_filter_factory(nav, sensors[nav.gps], accelerometer, config))
+    control = gnc.control
+    if control.natural_frequency_hz is not None:
+        kp, kd = gains_from_bandwidth(config.inertia_B, control.natural_frequency_hz, control.damping_ratio)
+    else:
+        kp, kd = gain_matrix(control.kp_N_m_rad), gain_matrix(control.kd_N_m_s_rad)
+    controller = PidController(kp, kd, gain_matrix(control.ki_N_m_rad_s), control.max_torque_N_m,
+                               config.inertia_B if control.gyroscopic_feedforward else None)
+    modes = {m.name: Mode(m.name, _guidance(m, sun_position_I), m.momentum_dumping) for m in gnc.modes}
+    events = [Event(e.to_mode, e.at_s, e.quantity, e.below, e.above, e.hold_s, e.from_mode) for e in gnc.events]
+    mission = MissionManager([m.name for m in gnc.modes], gnc.initial_mode or gnc.modes[0].name, events)
+    magnetorquers = [a for a in vehicle.actuators if a.type == "magnetorquers"]
+    dumping = None
+    if control.momentum_dumping_gain_1_s > 0.0:
+        dumping = MomentumDumping(control.momentum_dumping_gain_1_s,
+                                  magnetorquers[0].max_dipole_A_m2 if magnetorquers else None)
+    return LibraryGnc(config, attitude, modes, mission, controller, orbit, nav.accelerometer, nav.magnetometer,
+                      dumping)
+
+
+def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
+    from ..avionics.navigation import AttitudeFilter
+    from ..frames.quaternion import quat_from_axis_angle, quat_multiply
+
+    settings = nav.attitude_filter
+    arw = max(math.radians(gyro.angle_random_walk_deg_rt_h) / 60.0, 1e-9)
+    rrw = max(gyro.rate_random_walk_deg_h_rt_h * DEG_PER_HOUR / 60.0,
+              # a bias instability is a slow drift the filter must follow: treat it as a random walk
+              gyro.bias_instability_deg_h * DEG_PER_HOUR / math.sqrt(gyro.bias_correlation_time_s), 1e-12)
+    cross = max(tracker.noise_cross_boresight_arcsec, 0.1) * ARCSEC
+    about = max(tracker.noise_about_boresight_arcsec, 0.1) * ARCSEC
+    C_BS = tracker.orientation.matrix()
+    R_B = C_BS @ np.diag([cross**2, cross**2, about**2]) @ C_BS.T
+    offset = np.radians(settings.initial_attitude_error_deg)
+
+    def make(q_first_IB: np.ndarray, t: float) -> Any:
+        q0 = q_first_IB
+        if np.any(offset):
+            q0 = quat_multiply(q_first_IB, quat_from_axis_angle(offset, float(np.linalg.norm(offset))))
+        return AttitudeFilter(q0, np.zeros(3), math.radians(settings.initial_attitude_sigma_deg),
+                              settings.initial_bias_sigma_deg_h * DEG_PER_HOUR, arw, rrw, R_B, t0=t)
+
+    return make
+
+
+def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncConfig) -> Any:
+    from ..avionics.navigation import OrbitFilter
+
+    settings = nav.orbit_filter
+    vrw = accelerometer.velocity_random_walk_m_s_rt_s if accelerometer is not None else 0.0
+
+    def make(r_I: np.ndarray, v_I: np.ndarray, t: float) -> Any:
+        return OrbitFilter(r_I, v_I, settings.initial_position_sigma_m, settings.initial_velocity_sigma_m_s,
+                           mu=config.mu, position_sigma=max(gps.position_noise_m, 1e-3),
+                           velocity_sigma=max(gps.velocity_noise_m_s, 1e-6), velocity_random_walk=vrw,
+                           unmodelled_acceleration_psd=settings.unmodelled_acceleration_psd, t0=t)
+
+    return make
+
+
+def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: VehicleDefinition, mass: float,
+                  inertia_B: np.ndarray, com_G: np.ndarray, mu: float, sun_position_I: Any) -> AvionicsLoop | None:
+    """The avionics loop of one spacecraft, or None when it has no sensors, actuators or GNC."""
+    if not vehicle.sensors and not vehicle.actuators and instance.gnc is None:
+        return None
+    seed = scenario.simulation.seed
+    sensors = [ScheduledSensor(make_sensor(s, block_stream(seed, f"{instance.name}/sensors/{s.name}")),
+                               s.period_s, s.delay_s) for s in vehicle.sensors]
+    actuators = [make_actuator(a, vehicle, com_G, block_stream(seed, f"{instance.name}/actuators/{a.name}"))
+                 for a in vehicle.actuators]
+    gnc = None
+    period, delay = 0.1, 0.0
+    if instance.gnc is not None:
+        period, delay = 1.0 / instance.gnc.rate_hz, instance.gnc.delay_s
+        assemblies = {a.name: a.wheels for a in actuators if isinstance(a, ReactionWheelAssembly)}
+        config = GncConfig(period, mass, inertia_B, mu, {s.name: s.type for s in vehicle.sensors},
+                           {s.name: s.rate_hz for s in vehicle.sensors}, assemblies,
+                           {a.name: a.type for a in vehicle.actuators}, dict(instance.gnc.parameters))
+        gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I)
+    return AvionicsLoop(sensors, gnc, period, delay, actuators)
