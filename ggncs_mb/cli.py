@@ -41,12 +41,15 @@ def _load_results(path: str):
 def cmd_run(args: argparse.Namespace) -> int:
     scenario, text = _load(args.scenario)
     from .runner import run_scenario
+    from .scenario.instantiate_avionics import AvionicsBuildError
     from .simulation import SimulationError
 
     out_dir = Path(args.output) if args.output else Path("results") / scenario.scenario.name
     try:
         outcome = run_scenario(scenario, out_dir, scenario_text=text,
                                progress=not args.quiet and sys.stderr.isatty(), plots=not args.no_plots)
+    except AvionicsBuildError as exc:  # raised while building, before the results file exists
+        raise UserError(f"{args.scenario}: {exc}") from None
     except SimulationError as exc:
         print(f"ggncs: the simulation stopped: {exc}\nggncs: what was computed before is in "
               f"{out_dir / (scenario.scenario.name + '.h5')}", file=sys.stderr)

@@ -155,14 +155,15 @@ class FilteredAttitudeNavigation:
         events = [(m.t, 0, m) for m in measurements.get(self.gyro, []) if m.valid]
         events += [(m.t, 1, m) for m in measurements.get(self.star_tracker, []) if m.valid]
         for time, kind, item in sorted(events, key=lambda e: (e[0], e[1])):
-            if kind == 0:
-                if self.filter is not None:
-                    self.filter.propagate(time, self.omega_meas_B)
+            if kind == 0:  # a gyro sample is the mean rate over the interval it ends
                 self.omega_meas_B = np.asarray(item.value, dtype=float)
+                if self.filter is not None and time > self.filter.t:
+                    self.filter.propagate(time, self.omega_meas_B)
             elif self.filter is None:
                 self.filter = self.make_filter(np.asarray(item.value, dtype=float), time)
-            else:
-                self.filter.propagate(time, self.omega_meas_B)
+            else:  # a fix older than the filter (a longer sensor delay) is taken as of the filter's time
+                if time > self.filter.t:
+                    self.filter.propagate(time, self.omega_meas_B)
                 self.filter.update_attitude(np.asarray(item.value, dtype=float))
         if self.filter is not None and t > self.filter.t:
             self.filter.propagate(t, self.omega_meas_B)
@@ -213,7 +214,8 @@ class FilteredOrbitNavigation:
             if self.filter is None:
                 self.filter = self.make_filter(fix.value[:3], fix.value[3:6], fix.t)
                 continue
-            self.filter.propagate(fix.t, specific_force_I)
+            if fix.t > self.filter.t:
+                self.filter.propagate(fix.t, specific_force_I)
             self.filter.update_gps(fix.value[:3], fix.value[3:6])
         if self.filter is not None and t > self.filter.t:
             self.filter.propagate(t, specific_force_I)

@@ -243,8 +243,9 @@ def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
         q0 = q_first_IB
         if np.any(offset):
             q0 = quat_multiply(q_first_IB, quat_from_axis_angle(offset, float(np.linalg.norm(offset))))
-        return AttitudeFilter(q0, np.zeros(3), math.radians(settings.initial_attitude_sigma_deg),
-                              settings.initial_bias_sigma_deg_h * DEG_PER_HOUR, arw, rrw, R_B, t0=t)
+        return AttitudeFilter(q0, np.zeros(3), sigma_attitude=math.radians(settings.initial_attitude_sigma_deg),
+                              sigma_bias=settings.initial_bias_sigma_deg_h * DEG_PER_HOUR, gyro_arw=arw,
+                              gyro_rrw=rrw, star_tracker_sigma=R_B, t0=t)
 
     return make
 
@@ -256,10 +257,11 @@ def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncCon
     vrw = accelerometer.velocity_random_walk_m_s_rt_s if accelerometer is not None else 0.0
 
     def make(r_I: np.ndarray, v_I: np.ndarray, t: float) -> Any:
-        return OrbitFilter(r_I, v_I, settings.initial_position_sigma_m, settings.initial_velocity_sigma_m_s,
-                           mu=config.mu, position_sigma=max(gps.position_noise_m, 1e-3),
-                           velocity_sigma=max(gps.velocity_noise_m_s, 1e-6), velocity_random_walk=vrw,
-                           unmodelled_acceleration_psd=settings.unmodelled_acceleration_psd, t0=t)
+        return OrbitFilter(r_I, v_I, sigma_r=settings.initial_position_sigma_m,
+                           sigma_v=settings.initial_velocity_sigma_m_s, mu=config.mu, accel_vrw=vrw,
+                           unmodelled_psd=settings.unmodelled_acceleration_psd,
+                           gps_sigma_r=max(gps.position_noise_m, 1e-3), gps_sigma_v=max(gps.velocity_noise_m_s, 1e-6),
+                           t0=t)
 
     return make
 

@@ -69,6 +69,37 @@ def missing_files(scenario: Scenario) -> list[str]:
         problems += _gravity_file_problems(scenario)
     if not problems:
         problems += _appendage_problems(scenario)
+    if not problems:
+        problems += avionics_problems(scenario)
+    return problems
+
+
+def avionics_problems(scenario: Scenario) -> list[str]:
+    """Every sensor and actuator block must build from its section, and a user's GNC class must
+    import and implement the GNC interface (checked here, before anything runs)."""
+    import numpy as np
+
+    from .instantiate_avionics import AvionicsBuildError, load_user_class, make_actuator, make_sensor
+
+    problems = []
+    rng = np.random.default_rng(0)
+    for name, vehicle in scenario.vehicles.items():
+        for k, sensor in enumerate(vehicle.sensors):
+            try:
+                make_sensor(sensor, rng)
+            except ValueError as exc:
+                problems.append(f"vehicles.{name}.sensors[{k}] ({sensor.name}): {exc}")
+        for k, actuator in enumerate(vehicle.actuators):
+            try:
+                make_actuator(actuator, vehicle, np.zeros(3), rng)
+            except ValueError as exc:
+                problems.append(f"vehicles.{name}.actuators[{k}] ({actuator.name}): {exc}")
+    for k, sc in enumerate(scenario.spacecraft):
+        if sc.gnc is not None and sc.gnc.custom_class is not None:
+            try:
+                load_user_class(sc.gnc.custom_class, scenario.base_dir)
+            except AvionicsBuildError as exc:
+                problems.append(f"spacecraft[{k}].{exc}")
     return problems
 
 
