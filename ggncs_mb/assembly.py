@@ -158,10 +158,11 @@ def build(scenario: Scenario) -> BuiltSystem:
         loads = make_perturbations(scenario, vehicle.body, base_dir, shared)
         loads += [StepTorque(np.asarray(load.torque_G_N_m, dtype=float), load.start_s, load.end_s)
                   for load in instance.loads if load.type == "step_torque"]
-        C_IB = quat_to_matrix(instance.attitude.q_IB_si)
+        q_IB, omega_B = instance.attitude.initial_state(r_I, v_I)
+        C_IB = quat_to_matrix(q_IB)
         if vehicle.is_tree:
             tree = add_tree_spacecraft(mbs, vehicle, hub_mass, hub_inertia, hub_com_G, r_I, v_I, C_IB,
-                                       instance.attitude.omega_B_si, instance.name)
+                                       omega_B, instance.name)
             gravity_items = None
             if gravity is not None:
                 gravity_items = add_central_gravity(mbs, planet_marker, tree.com_marker, tree.total_mass, gravity)
@@ -180,7 +181,7 @@ def build(scenario: Scenario) -> BuiltSystem:
             tank = PropellantTank(hub_mass, hub_inertia, radius)
             hub_mass, hub_inertia = tank.mass_properties(propellant)
         body = add_rigid_body(
-            mbs, hub_mass, hub_inertia, r_I, v_I, C_IB, instance.attitude.omega_B_si, node_type,
+            mbs, hub_mass, hub_inertia, r_I, v_I, C_IB, omega_B, node_type,
             name=instance.name)
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
         total_mass = body.mass + sum(a.mass for a in rigid) + sum(a.modeset.total_mass for a in flexible)

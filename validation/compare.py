@@ -130,7 +130,8 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     if scenario.spacecraft[0].orbit.type != "cartesian" or scenario.environment.gravity.model != "none":
         raise ValueError("validate compares free-floating systems: gravity model 'none' and a cartesian state")
     instance = scenario.spacecraft[0]
-    if any(x != 0.0 for x in instance.attitude.q_IB_si[1:]) or any(instance.attitude.omega_B_deg_s):
+    if (instance.attitude.frame != "inertial" or any(x != 0.0 for x in instance.attitude.q_IB_si[1:])
+            or any(instance.attitude.omega_B_deg_s)):
         raise ValueError("validate starts both formulations at rest in the identity attitude")
     scenario = scenario.model_copy(deep=True)
     if duration is not None:

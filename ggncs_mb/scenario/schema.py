@@ -581,9 +581,13 @@ Orbit = Annotated[KeplerOrbit | CartesianOrbit, Field(discriminator="type")]
 
 
 class AttitudeSection(Section):
-    """Initial attitude of B relative to I (q_IB scalar first, or Euler angles) and body rate."""
+    """Initial attitude of B (q scalar first, or Euler angles) and body rate, relative to ``frame``:
+    the inertial frame I, or the spacecraft's initial LVLH frame L (then the rate is relative to L,
+    so zero means turning with the local horizontal)."""
 
-    q_IB: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
+    frame: Literal["inertial", "lvlh"] = "inertial"
+    q_IB: Annotated[list[float], Field(min_length=4, max_length=4)] | None = Field(
+        None, description="q of B relative to the frame (q_LB when frame = 'lvlh')")
     euler_sequence: str | None = Field(None, description="e.g. '321': I turned about 3, then 2, then 1")
     euler_angles_deg: Vector3 | None = None
     omega_B_deg_s: Vector3 = [0.0, 0.0, 0.0]
@@ -617,6 +621,18 @@ class AttitudeSection(Section):
     @property
     def omega_B_si(self) -> np.ndarray:
         return np.radians(self.omega_B_deg_s)
+
+    def initial_state(self, r_I: np.ndarray, v_I: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q_IB, omega_B relative to I in B, rad/s) at the start, the orbit state r_I, v_I given."""
+        if self.frame == "inertial":
+            return self.q_IB_si, self.omega_B_si
+        from ..frames.orbital import lvlh_angular_velocity, lvlh_matrix
+        from ..frames.quaternion import quat_multiply, quat_to_matrix
+
+        C_LI = lvlh_matrix(r_I, v_I)
+        q_IB = quat_multiply(matrix_to_quat(C_LI.T), self.q_IB_si)
+        C_LB = quat_to_matrix(self.q_IB_si)
+        return q_IB, self.omega_B_si + C_LB.T @ lvlh_angular_velocity(r_I, v_I)
 
 
 class StepTorqueSection(Section):
