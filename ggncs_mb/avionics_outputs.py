@@ -32,17 +32,19 @@ _SENSOR_CHANNELS = {
 
 
 def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
-    """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it."""
+    """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun
+    and the magnetic field only when a block due now reads them)."""
+    needs_sun, needs_field = sc.avionics.environment_needs(ctx.t)
     sun_I = None
     illumination = 1.0
-    if built.ephemeris is not None:
+    if built.ephemeris is not None and needs_sun:
         r_sun_I = ctx.body_position_I("sun")
         sun_I = r_sun_I - state.r_I
         illumination = float(eclipse_factor(built.scenario.environment.solar_radiation.shadow, state.r_I, r_sun_I,
                                             built.planet.equatorial_radius))
     field_I = None
     probe = built.probe
-    if probe is not None and probe.magnetic_field is not None:
+    if probe is not None and probe.magnetic_field is not None and needs_field:
         field_I = ctx.C_FI.T @ probe.magnetic_field.field_F(ctx.C_FI @ state.r_I, ctx.decimal_year)
     force_I = sum((load.force_I for load in sc.held_loads if load.perturbation.name in NON_GRAVITATIONAL),
                   np.zeros(3))

@@ -255,3 +255,64 @@ def test_the_worked_example_of_a_user_gnc_runs(tmp_path):
     _, rec = run_in_memory(load_scenario(ROOT / "examples" / "custom_gnc.toml"))
     assert rec["cubesat/user_phase"][-1, 0] == 1.0
     assert np.degrees(np.linalg.norm(rec["cubesat/omega_B"][-1])) < 0.01
+
+
+def test_the_flexible_arrays_vibration_shows_in_the_slew_at_the_coupled_frequency():
+    """scenarios/flexible_slew.toml: the arrays ring when the slew's acceleration switches off at 20 s.
+    During the coast (22-40 s) the body rate's ripple peaks at the coupled hub-and-arrays frequency
+    that the independent G-frame reference gives for the free system (0.456 Hz). Tolerance 2 %: the
+    0.04 Hz attitude loop shifts it by about (0.04 / 0.456)^2 = 0.8 %, and an 18 s window resolves
+    a zero-padded Hann peak to about 0.5 %."""
+    from validation import gframe
+    from validation.compare import reference_spacecraft
+
+    scenario = load_scenario(ROOT / "scenarios" / "flexible_slew.toml")
+    _, rec = run_in_memory(scenario)
+    t, rate = rec.t, rec["flexsat/omega_B"][:, 2]
+    coast = (t > 22.0) & (t < 40.0)
+    ripple = rate[coast] - np.polyval(np.polyfit(t[coast], rate[coast], 1), t[coast])
+    n = 2**16
+    frequencies = np.fft.rfftfreq(n, t[1] - t[0])
+    peak = frequencies[np.argmax(np.abs(np.fft.rfft(ripple * np.hanning(ripple.size), n)))]
+    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    reference = model.eigenfrequencies(model.initial_state())
+    elastic = reference[reference > 1e-6]
+    nearest = elastic[np.argmin(np.abs(elastic - peak))]
+    assert nearest == pytest.approx(0.456, abs=0.001)
+    assert peak == pytest.approx(nearest, rel=0.02)
+    # the vibration is in the pointing: the error ripples while the reference coasts at 1 deg/s
+    error = np.degrees(rec["flexsat/pointing_error"][:, 0])
+    assert 1e-4 < np.max(error[coast]) < 0.05
+
+
+def test_magnetic_momentum_dumping_unloads_the_wheels_and_balances_the_momentum():
+    """Wheels holding 10 N m s, an inertial hold, magnetorquers in a tilted-dipole field (500 km,
+    97 deg). Reference: the momentum balance dH/dt = m x B (no other external torque: point-mass
+    gravity, no gravity gradient), the held torque summed over its 1 s updates; and the law's
+    purpose: the wheels' momentum falls (to well under half in half an orbit at k = 2e-3 /s)."""
+    wheels = [wheel(f"w{k}", list(axis), speed_rpm=(1500.0, -1000.0, 800.0)[k]) for k, axis in enumerate(np.eye(3))]
+    vehicle = wheeled(wheels)
+    vehicle["sensors"] = [{**sensor, "rate_hz": 1.0} for sensor in IDEAL_SENSORS] + [
+        {"type": "magnetometer", "name": "mag", "rate_hz": 1.0}]
+    vehicle["actuators"] = [{**vehicle["actuators"][0], "rate_hz": 1.0},
+                            {"type": "magnetorquers", "name": "mtq", "rate_hz": 1.0, "max_dipole_A_m2": 50.0}]
+    gnc = {"rate_hz": 1.0, "navigation": {"star_tracker": "st", "gyro": "gyro", "magnetometer": "mag"},
+           "modes": [{"name": "hold", "guidance": "inertial", "momentum_dumping": True}],
+           "control": {"natural_frequency_hz": 0.02, "damping_ratio": 0.8, "momentum_dumping_gain_1_s": 2e-3}}
+    data = scenario_dict(
+        environment={"gravity": {"model": "point_mass"}, "magnetic_field": {"model": "dipole"}},
+        vehicles={"v": vehicle},
+        spacecraft=[{"name": "sc", "vehicle": "v", "gnc": gnc,
+                     "orbit": {"type": "kepler", "semi_major_axis_km": 6878.0, "eccentricity": 0.0,
+                               "inclination_deg": 97.0, "true_anomaly_deg": 0.0}}],
+        simulation={"duration_s": 3000.0, "solver": "rk44", "step_s": 0.5, "output_step_s": 1.0})
+    _, rec = run_in_memory(scenario_from_dict(data))
+    h_wheels = np.hstack([rec[f"sc/wheel_momentum_w{k}"] for k in range(3)])
+    assert np.linalg.norm(h_wheels[-1]) < 0.6 * np.linalg.norm(h_wheels[0])
+    H = rec["sc/angular_momentum_I"]
+    torque_I = np.einsum("nij,nj->ni", np.array([_matrix(q) for q in rec["sc/q_IB"]]), rec["sc/torque_actuators_B"])
+    impulse = np.cumsum(torque_I[:-1], axis=0) * 1.0  # each held for its 1 s interval
+    change = H[1:] - H[0]
+    # the body holds its attitude to ~1e-4 rad, so rotating the held body-axis torque with the sampled
+    # attitude is good to that order of the change
+    assert np.max(np.linalg.norm(change - impulse, axis=1)) < 1e-3 * np.max(np.linalg.norm(change, axis=1))

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import lsq_linear
 
+from ..frames.quaternion import cross3
 from .ports import ActuatorOutput, Commands, Truth
 
 FloatArray = NDArray[np.float64]
@@ -115,7 +116,7 @@ class Magnetorquers:
         if truth.magnetic_field_I is None:
             return ActuatorOutput()
         field_B = truth.C_IB.T @ truth.magnetic_field_I
-        return ActuatorOutput(torque_B=np.cross(dipole_B, field_B))
+        return ActuatorOutput(torque_B=cross3(dipole_B, field_B))
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..frames.quaternion import quat_conjugate, quat_multiply
+from ..frames.quaternion import cross3, quat_conjugate, quat_multiply
 from .guidance import AttitudeReference, NavigationState, rotation_matrix
 
 FloatArray = NDArray[np.float64]
@@ -53,8 +53,9 @@ def gains_from_bandwidth(inertia_B: ArrayLike, natural_frequency_hz: float, damp
 class PidController:
     """PD (``ki`` zero) or PID on the quaternion error, with gyroscopic feed-forward.
 
-    torque_B = -Kp dtheta - Kd domega - Ki integral(dtheta) + omega x (I omega + h_wheels)
-    (the last term only when ``inertia_B`` is given), each axis then limited to ``max_torque``.
+    torque_B = -Kp dtheta - Kd domega - Ki integral(dtheta) + I C_BR alpha_R + omega x (I omega + h_wheels)
+    (the feed-forward of the reference's acceleration and the gyroscopic term only when
+    ``inertia_B`` is given), each axis then limited to ``max_torque``.
     The integral stops growing while the output saturates (anti-windup) and is clamped to
     ``integral_limit`` (rad s).
     """
@@ -80,7 +81,10 @@ class PidController:
         torque = -self.kp @ dtheta - self.kd @ domega - self.ki @ self._integral
         if self.inertia_B is not None:
             momentum = self.inertia_B @ nav.omega_B + (wheel_momentum_B if wheel_momentum_B is not None else 0.0)
-            torque = torque + np.cross(nav.omega_B, momentum)
+            torque = torque + cross3(nav.omega_B, momentum)
+            if np.any(reference.alpha_R):
+                C_RB = rotation_matrix(quat_multiply(quat_conjugate(reference.q_IR), nav.q_IB))
+                torque = torque + self.inertia_B @ (C_RB.T @ reference.alpha_R)
         saturated = False
         if self.max_torque is not None and np.any(np.abs(torque) > self.max_torque):
             torque = np.clip(torque, -self.max_torque, self.max_torque)

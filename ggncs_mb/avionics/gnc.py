@@ -25,7 +25,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..frames.quaternion import quat_error_angle, quat_multiply, quat_normalize
+from ..frames.quaternion import cross3, quat_error_angle, quat_multiply, quat_normalize
 from .actuators import WheelSpec
 from .control import MomentumDumping, PidController, attitude_error
 from .guidance import AttitudeReference, NavigationState, Slew
@@ -323,7 +323,7 @@ class LibraryGnc:
         if mode.momentum_dumping and self.dumping is not None and self._field_B is not None and speeds:
             dipole_B = self.dumping.dipole(wheel_momentum_B, self._field_B)
             # the wheels give what the magnetic torque does not (the command is the total torque)
-            wheel_torque_B = torque_B - np.cross(dipole_B, self._field_B)
+            wheel_torque_B = torque_B - cross3(dipole_B, self._field_B)
             self.commands = Commands(torque_B=torque_B, dipole_B=dipole_B,
                                      wheel_torques=self._distribute(wheel_torque_B))
         else:

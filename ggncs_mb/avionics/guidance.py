@@ -38,6 +38,7 @@ class NavigationState:
 class AttitudeReference:
     q_IR: FloatArray
     omega_R: FloatArray  # rad/s, R relative to I, in R
+    alpha_R: FloatArray = field(default_factory=lambda: np.zeros(3))  # rad/s^2, its rate of change, in R
 
 
 @dataclass
@@ -137,8 +138,8 @@ class Slew:
         coast = max(0.0, angle - self.max_acceleration * accel_time**2) / self.max_rate if angle > 0 else 0.0
         return 2.0 * accel_time + coast
 
-    def profile(self, tau: float) -> tuple[float, float]:
-        """Angle (rad) and rate (rad/s) at time tau into the slew."""
+    def profile(self, tau: float) -> tuple[float, float, float]:
+        """Angle (rad), rate (rad/s) and acceleration (rad/s^2) at time tau into the slew."""
         assert self._start is not None
         angle, a = self._start[3], self.max_acceleration
         peak = min(self.max_rate, math.sqrt(angle * a))
@@ -146,22 +147,23 @@ class Slew:
         coast = max(0.0, (angle - peak * ramp) / peak) if peak > 0 else 0.0
         total = 2.0 * ramp + coast
         if tau <= 0.0:
-            return 0.0, 0.0
+            return 0.0, 0.0, 0.0
         if tau < ramp:
-            return 0.5 * a * tau**2, a * tau
+            return 0.5 * a * tau**2, a * tau, a
         if tau < ramp + coast:
-            return 0.5 * a * ramp**2 + peak * (tau - ramp), peak
+            return 0.5 * a * ramp**2 + peak * (tau - ramp), peak, 0.0
         if tau < total:
             left = total - tau
-            return angle - 0.5 * a * left**2, a * left
-        return angle, 0.0
+            return angle - 0.5 * a * left**2, a * left, -a
+        return angle, 0.0, 0.0
 
     def reference(self, t: float, nav: NavigationState) -> AttitudeReference:
         if self._start is None:
             self.start(t, nav.q_IB)
         t0, q0, axis, _ = self._start
-        theta, rate = self.profile(t - t0)
-        return AttitudeReference(quat_multiply(q0, quat_from_axis_angle(axis, theta)), axis * rate)
+        theta, rate, acceleration = self.profile(t - t0)
+        return AttitudeReference(quat_multiply(q0, quat_from_axis_angle(axis, theta)), axis * rate,
+                                 axis * acceleration)
 
 
 def rotation_matrix(q: ArrayLike) -> FloatArray:

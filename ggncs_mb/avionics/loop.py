@@ -24,8 +24,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .actuators import ReactionWheelAssembly, Thrusters
+from .actuators import Magnetorquers, ReactionWheelAssembly, Thrusters
 from .ports import ActuatorOutput, Commands, Measurement, Truth
+from .sensors import Magnetometer, SunSensor
 
 FloatArray = NDArray[np.float64]
 
@@ -78,6 +79,19 @@ class AvionicsLoop:
         for actuator in self.actuators:
             times.append(instants(self.actuator_interval(actuator), duration))
         return np.unique(np.round(np.concatenate(times), 9))
+
+    def environment_needs(self, t: float) -> tuple[bool, bool]:
+        """Whether the blocks due at t need the Sun (position, illumination) and the magnetic field:
+        the run computes them only then (together they cost about 0.4 ms)."""
+        sun = field = False
+        for item in self.sensors:
+            if is_instant(t, item.period_s):
+                sun = sun or isinstance(item.sensor, SunSensor) or getattr(item.sensor, "uses_sun", False)
+                field = field or isinstance(item.sensor, Magnetometer)
+        for actuator in self.actuators:
+            if isinstance(actuator, Magnetorquers) and is_instant(t, self.actuator_interval(actuator)):
+                field = True
+        return sun, field
 
     @property
     def wheel_assemblies(self) -> list[ReactionWheelAssembly]:

@@ -471,6 +471,7 @@ class StarTracker:
         self._noisy = bool(np.any(self._sigma))
         self._sun_exclusion = _angle_or_none(sun_exclusion_angle, "sun_exclusion_angle")
         self._earth_exclusion = _angle_or_none(earth_exclusion_angle, "earth_exclusion_angle")
+        self.uses_sun = self._sun_exclusion is not None  # whether truth.sun_I matters to it
 
     def blinded(self, truth: Truth) -> bool:
         """True when the Sun or the planet's limb is inside its exclusion angle from the boresight."""

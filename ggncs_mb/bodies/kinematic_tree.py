@@ -47,6 +47,7 @@ from exudyn.utilities import (
     SensorKinematicTree,
 )
 
+from ..frames.quaternion import cross3
 from ..scenario.schema import DriveSection, VehicleDefinition, WheelSection, inertia_matrix
 from .appendages import inertia_about_point, joint_rotation
 
@@ -150,7 +151,7 @@ class TreeSpacecraft:
         omega_B = C_IB.T @ omega
         # the link's centre of mass includes merged appendages; the central body's own is at the origin
         origin = pos - C_IB @ self.hub_com_B
-        v_origin = vel - C_IB @ np.cross(omega_B, self.hub_com_B)
+        v_origin = vel - C_IB @ cross3(omega_B, self.hub_com_B)
         return r_C + origin, v_C + v_origin, C_IB, omega_B
 
     # --- steering ----------------------------------------------------------------------------------

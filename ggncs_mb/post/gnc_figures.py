@@ -20,7 +20,8 @@ def plot_pointing(results: Results, path: Path) -> Path:
     wheels = {name: [c for c in channels_of[name] if c.startswith("wheel_speed_")] for name in results.spacecraft_names}
     rows = 4 if any(wheels.values()) else 3
     fig, axes = plt.subplots(rows, 1, figsize=(9, 2.4 * rows + 1), sharex=True)
-    t = results.time / 3600.0
+    hours = results.time[-1] > 7200.0
+    t = results.time / 3600.0 if hours else results.time
     for name in results.spacecraft_names:
         channels = channels_of[name]
         if "pointing_error" in channels:
@@ -51,7 +52,7 @@ def plot_pointing(results: Results, path: Path) -> Path:
     axes[2].set_ylabel("torque [N m]")
     if rows == 4:
         axes[3].set_ylabel("wheel speed [rpm]")
-    axes[-1].set_xlabel("time [h]")
+    axes[-1].set_xlabel("time [h]" if hours else "time [s]")
     for ax in axes:
         ax.grid(True, lw=0.3)
         if ax.get_legend_handles_labels()[0]:
