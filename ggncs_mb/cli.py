@@ -135,7 +135,45 @@ def describe(scenario) -> str:
                              f"{load.start_s:g} s{until}")
             else:
                 lines.append(f"    load: torque {load.torque_G_N_m} N m in G from {load.start_s:g} s{until}")
+        lines += avionics_lines(vehicle, sc)
     return "\n".join(lines)
+
+
+def _actuator_detail(actuator) -> str:
+    if actuator.type == "reaction_wheels":
+        return f"wheels {', '.join(actuator.wheels)}"
+    if actuator.type == "thrusters":
+        return (f"{len(actuator.thrusters)} x {actuator.thrust_N:g} N, Isp {actuator.specific_impulse_s:g} s, "
+                f"{actuator.propellant_kg:g} kg propellant")
+    ideal = actuator.errors.model_dump() == type(actuator.errors)().model_dump()
+    limit = (f"max {actuator.max_dipole_A_m2:g} A m^2" if actuator.type == "magnetorquers" else
+             f"max {actuator.max_torque_N_m:g} N m" if actuator.max_torque_N_m is not None else "no limit")
+    return f"{limit}, " + ("ideal" if ideal else "with command errors")
+
+
+def avionics_lines(vehicle, sc) -> list[str]:
+    """Sensors, actuators and the GNC of one spacecraft, with their rates and error terms."""
+    lines = []
+    for sensor in vehicle.sensors:
+        errors = [name for name, value in sensor.model_dump(exclude={"type", "name", "rate_hz", "delay_s",
+                                                                     "orientation", "bias_correlation_time_s"}).items()
+                  if value not in (0.0, None, [0.0] * 3, [0.0] * 6)]
+        lines.append(f"    sensor {sensor.name!r}: {sensor.type} at {sensor.rate_hz:g} Hz"
+                     + (f", delay {sensor.delay_s:g} s" if sensor.delay_s else "")
+                     + (f"; errors: {', '.join(errors)}" if errors else "; ideal"))
+    for actuator in vehicle.actuators:
+        lines.append(f"    actuator {actuator.name!r}: {actuator.type} at {actuator.rate_hz:g} Hz, "
+                     f"{_actuator_detail(actuator)}")
+    gnc = sc.gnc
+    if gnc is not None:
+        if gnc.custom_class is not None:
+            lines.append(f"    gnc: user class {gnc.custom_class} at {gnc.rate_hz:g} Hz")
+        else:
+            nav = gnc.navigation
+            modes = ", ".join(f"{m.name} ({m.guidance})" for m in gnc.modes)
+            lines.append(f"    gnc at {gnc.rate_hz:g} Hz: attitude {nav.attitude}, orbit {nav.orbit}; modes {modes}; "
+                         f"{len(gnc.events)} events")
+    return lines
 
 
 def environment_lines(scenario) -> list[str]:

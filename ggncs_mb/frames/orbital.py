@@ -7,8 +7,12 @@ circular orbit). A nadir-pointing spacecraft holds C_BL constant.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from .quaternion import cross3
 
 FloatArray = NDArray[np.float64]
 
@@ -17,6 +21,11 @@ def lvlh_matrix(r_I: ArrayLike, v_I: ArrayLike) -> FloatArray:
     """C_LI (rows: x_L, y_L, z_L in I components) of the state r_I (m), v_I (m/s)."""
     r = np.asarray(r_I, dtype=float)
     v = np.asarray(v_I, dtype=float)
+    if r.shape == (3,) and v.shape == (3,):  # one state: the per-cycle path of the guidance
+        h = cross3(r, v)
+        z = -r / math.sqrt(r @ r)
+        y = -h / math.sqrt(h @ h)
+        return np.array([cross3(y, z), y, z])
     h = np.cross(r, v)
     z = -r / np.linalg.norm(r, axis=-1, keepdims=True)
     y = -h / np.linalg.norm(h, axis=-1, keepdims=True)
@@ -32,6 +41,9 @@ def lvlh_angular_velocity(r_I: ArrayLike, v_I: ArrayLike, a_I: ArrayLike | None 
     """
     r = np.asarray(r_I, dtype=float)
     v = np.asarray(v_I, dtype=float)
+    if r.shape == (3,) and v.shape == (3,) and a_I is None:
+        h = cross3(r, v)
+        return np.array([0.0, -math.sqrt(h @ h) / (r @ r), 0.0])
     h = np.cross(r, v)
     hn = np.linalg.norm(h, axis=-1)
     rn = np.linalg.norm(r, axis=-1)

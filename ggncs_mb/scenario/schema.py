@@ -767,6 +767,11 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        for name, vehicle in self.vehicles.items():
+            for k, sensor in enumerate(vehicle.sensors):
+                if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
+                    problems.append(f"vehicles.{name}.sensors[{k}]: a magnetometer needs "
+                                    "environment.magnetic_field (dipole or igrf)")
         for k, sc in enumerate(self.spacecraft):
             if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles):
                 problems += _gnc_problems(f"spacecraft[{k}].gnc", sc.gnc, self.vehicle_of(sc), self.environment)
