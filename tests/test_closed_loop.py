@@ -228,7 +228,7 @@ def test_bad_block_parameters_are_scenario_errors_with_the_field_path(tmp_path):
     wrong_sensor["navigation"]["gyro"] = "st"
     assert "spacecraft[0].gnc.navigation.gyro: sensor 'st' is a star_tracker" in errors_of(
         free_flyer(vehicle, wrong_sensor))
-    magnetometer = {**vehicle, "sensors": IDEAL_SENSORS + [{"type": "magnetometer", "name": "mag", "rate_hz": 1.0}]}
+    magnetometer = {**vehicle, "sensors": [*IDEAL_SENSORS, {"type": "magnetometer", "name": "mag", "rate_hz": 1.0}]}
     assert "vehicles.v.sensors[2]: a magnetometer needs environment.magnetic_field" in errors_of(
         free_flyer(magnetometer, slew_gnc()))
     no_opt_in = {"custom_class": "x.py:Y", "parameters": {}}
