@@ -106,6 +106,7 @@ def test_a_burn_follows_the_rocket_equation_and_the_mass_update_reaches_the_dyna
     about x accelerates the body at 1 / I_xx of the dry spacecraft, the tank's inertia gone."""
     isp, thrust, dry, propellant, tank_radius = 100.0, 100.0, 450.0, 50.0, 1.0
     vehicle = {"body": {"mass_kg": dry, "inertia_kg_m2": [300.0, 250.0, 200.0]},
+               "sensors": [{"type": "accelerometer", "name": "acc", "rate_hz": 1.0}],
                "actuators": [{"type": "thrusters", "name": "rcs", "rate_hz": 1.0, "thrust_N": thrust,
                               "specific_impulse_s": isp, "pwm_resolution_s": 0.1, "command": "force",
                               "propellant_kg": propellant, "tank_radius_m": tank_radius,
@@ -127,6 +128,10 @@ def test_a_burn_follows_the_rocket_equation_and_the_mass_update_reaches_the_dyna
     # a constant-mass model would be off by 5 % at the end of the burn: the test can tell them apart
     assert abs(dv[during][-1] - 2 * thrust * t[during][-1] / (dry + propellant)) > 100 * 1e-4 * dv[during][-1]
     assert rec["sc/propellant_mass"][-1, 0] == 0.0
+    # the ideal accelerometer reads the thrust over the mass (held over the second before its sample)
+    reading = rec["sc/sensor_acc"][:, 0]
+    inside = during & (t >= 2.0)
+    np.testing.assert_allclose(reading[inside], 2 * thrust / mass[inside], rtol=5e-4)
     omega_x = rec["sc/omega_B"][:, 0]
     after = t >= 261.0
     alpha = np.polyfit(t[after], omega_x[after], 1)[0]
@@ -319,3 +324,19 @@ def test_magnetic_momentum_dumping_unloads_the_wheels_and_balances_the_momentum(
     # the body holds its attitude to ~1e-4 rad, so rotating the held body-axis torque with the sampled
     # attitude is good to that order of the change
     assert np.max(np.linalg.norm(change - impulse, axis=1)) < 1e-3 * np.max(np.linalg.norm(change, axis=1))
+
+
+def test_thrust_on_a_spacecraft_with_wheels_moves_its_centre_of_mass_at_f_over_m():
+    """Thrusters without propellant tracking on a kinematic-tree spacecraft: the held force acts on
+    the system's centre of mass, a = F / M (Newton), while the wheels spin on."""
+    vehicle = wheeled(PYRAMID)
+    vehicle["actuators"] = [{"type": "thrusters", "name": "rcs", "rate_hz": 1.0, "thrust_N": 10.0,
+                             "specific_impulse_s": 220.0, "pwm_resolution_s": 0.1, "command": "force",
+                             "thrusters": [{"position_G_m": [-1.0, 0.0, 0.0], "direction_G": [1.0, 0, 0]}]}]
+    gnc = {"rate_hz": 1.0, "custom_class": f"{BURN_GNC}:ConstantThrust", "allow_user_code": True,
+           "parameters": {"force_B_N": [100.0, 0.0, 0.0]}}
+    _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, gnc, duration=10.0, step=0.01)))
+    total_mass = HUB["mass_kg"] + 4 * 3.0
+    # the thruster pushes along a line through the centre of mass: no torque, the body keeps its attitude
+    dv = np.linalg.norm(rec["sc/velocity_I"][-1] - rec["sc/velocity_I"][0])
+    assert dv == pytest.approx(10.0 * 10.0 / total_mass, rel=1e-6)

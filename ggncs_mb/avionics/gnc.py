@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from ..frames.quaternion import cross3, quat_error_angle, quat_multiply, quat_normalize
 from .actuators import WheelSpec
 from .control import MomentumDumping, PidController, attitude_error
-from .guidance import AttitudeReference, NavigationState, Slew
+from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, rotation_matrix
 from .mission import MissionManager
 from .ports import Commands, Measurement
 
@@ -294,8 +294,6 @@ class LibraryGnc:
         omega_B = self.attitude_navigation.omega_B
         specific_force_I = None
         if self._specific_force_B is not None:
-            from .guidance import rotation_matrix
-
             specific_force_I = rotation_matrix(q_IB) @ self._specific_force_B
         r_I = v_I = None
         if self.orbit_navigation is not None:
@@ -314,7 +312,7 @@ class LibraryGnc:
             if isinstance(guidance, Slew):
                 guidance.start(t, previous.q_IR if previous is not None else q_IB)
         mode = self.modes[self.mission.mode]
-        if nav.r_I is None and not _works_without_orbit(mode.guidance):
+        if nav.r_I is None and isinstance(mode.guidance, NadirPointing):  # no orbit estimate yet
             self.commands = Commands(torque_B=np.zeros(3))
             return self.commands
         self.reference = mode.guidance.reference(t, nav)
@@ -359,12 +357,6 @@ class LibraryGnc:
             "gnc_position_I_estimated": orbit.r_I if orbit is not None and orbit.r_I is not None else nan3,
             "gnc_velocity_I_estimated": orbit.v_I if orbit is not None and orbit.v_I is not None else nan3,
         }
-
-
-def _works_without_orbit(guidance: Any) -> bool:
-    from .guidance import NadirPointing
-
-    return not isinstance(guidance, NadirPointing)
 
 
 def _rotate_by_rate(q_IB: FloatArray, omega_B: FloatArray, dt: float) -> FloatArray:

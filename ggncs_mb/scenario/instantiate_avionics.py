@@ -38,8 +38,10 @@ from ..avionics.gnc import (
 from ..avionics.guidance import InertialPointing, NadirPointing, Slew, SunPointing
 from ..avionics.loop import AvionicsLoop, ScheduledSensor
 from ..avionics.mission import Event, MissionManager
+from ..avionics.navigation import AttitudeFilter, OrbitFilter
 from ..avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
 from ..avionics.streams import block_stream
+from ..frames.quaternion import matrix_to_quat, quat_from_axis_angle, quat_multiply
 from .avionics_schema import ARCSEC, DEG_PER_HOUR, CommandErrors, GncSection
 from .schema import Scenario, SpacecraftInstance, VehicleDefinition
 
@@ -135,7 +137,7 @@ def make_actuator(section: Any, vehicle: VehicleDefinition, com_G: np.ndarray, r
 
 
 def _guidance(mode: Any, sun_position_I: Any) -> Any:
-    q = np.asarray(_quat(mode.target.matrix()))
+    q = matrix_to_quat(mode.target.matrix())
     if mode.guidance == "inertial":
         return InertialPointing(q)
     if mode.guidance == "nadir":
@@ -143,12 +145,6 @@ def _guidance(mode: Any, sun_position_I: Any) -> Any:
     if mode.guidance == "sun":
         return SunPointing(sun_position_I, np.asarray(mode.sun_axis_B, dtype=float))
     return Slew(q, math.radians(mode.max_rate_deg_s), math.radians(mode.max_acceleration_deg_s2))
-
-
-def _quat(C: np.ndarray) -> np.ndarray:
-    from ..frames.quaternion import matrix_to_quat
-
-    return matrix_to_quat(C)
 
 
 def load_user_class(spec: str, base_dir: Path | None) -> type:
@@ -225,9 +221,6 @@ def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, bas
 
 
 def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
-    from ..avionics.navigation import AttitudeFilter
-    from ..frames.quaternion import quat_from_axis_angle, quat_multiply
-
     settings = nav.attitude_filter
     arw = max(math.radians(gyro.angle_random_walk_deg_rt_h) / 60.0, 1e-9)
     rrw = max(gyro.rate_random_walk_deg_h_rt_h * DEG_PER_HOUR / 60.0,
@@ -251,8 +244,6 @@ def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
 
 
 def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncConfig) -> Any:
-    from ..avionics.navigation import OrbitFilter
-
     settings = nav.orbit_filter
     vrw = accelerometer.velocity_random_walk_m_s_rt_s if accelerometer is not None else 0.0
 
