@@ -26,6 +26,7 @@ from .bodies.applied_loads import StepTorque
 from .bodies.central_gravity import CentralGravityItems, add_central_gravity
 from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_held_load_on_tree
 from .bodies.joint_control import JointControl
+from .bodies.jointed import JointedAppendage, JointedDrives, add_jointed_appendage, gravity_marker
 from .bodies.kinematic_tree import TreeSpacecraft, add_tree_spacecraft
 from .bodies.rigid import RigidBodyItems, add_rigid_body, rigid_body_node_type
 from .environment.gravity import PointMassGravity, ZonalGravity
@@ -64,13 +65,14 @@ class BuiltSpacecraft:
     avionics: AvionicsLoop | None = None
     actuator_load: HeldLoad | None = None  # the avionics' force and torque, held between their updates
     propellant: PropellantTank | None = None
+    jointed: list[JointedAppendage] = field(default_factory=list)  # appendages on moving joints (joints build)
 
     @property
     def total_mass(self) -> float:
         if self.tree is not None:
             return self.tree.total_mass
         return self.mass + sum(a.mass for a in self.rigid_appendages) + sum(
-            a.modeset.total_mass for a in self.flexible_appendages)
+            a.modeset.total_mass for a in self.flexible_appendages) + sum(a.mass for a in self.jointed)
 
 
 @dataclass
@@ -107,13 +109,15 @@ class BuiltSystem:
 
 def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, node_type: exu.NodeType,
                    base_dir) -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
-    """The appendages of a vehicle, on the central body's node (fixed and locked joints)."""
+    """The appendages of a vehicle on the central body's node (fixed and locked joints)."""
     from .scenario.instantiate import load_appendage_modes
     from .scenario.schema import inertia_matrix
 
     rigid, flexible = [], []
     for appendage in vehicle.appendages:
         joint = appendage.joint
+        if joint.moves:
+            continue
         C_BA = joint_rotation(joint.orientation.matrix(), np.radians(joint.angle_deg))
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G  # node frame: origin at the centre of mass
         if appendage.type == "rigid":
@@ -125,6 +129,29 @@ def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.
             flexible.append(add_flexible_appendage(mbs, hub.node, appendage.name, modeset, r_BJ, C_BA, node_type,
                                                    tuple(appendage.output_grids)))
     return rigid, flexible
+
+
+def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, hub_state: tuple,
+                           base_dir) -> list[JointedAppendage]:
+    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
+    from .scenario.instantiate import load_appendage_modes
+    from .scenario.schema import inertia_matrix
+
+    out = []
+    for appendage in vehicle.appendages:
+        joint = appendage.joint
+        if not joint.moves:
+            continue
+        r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
+        if appendage.type == "rigid":
+            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+                                             mass=appendage.mass_kg, inertia_A=inertia_matrix(appendage.inertia_kg_m2),
+                                             com_A=np.asarray(appendage.center_of_mass_A_m, dtype=float)))
+        else:
+            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+                                             modeset=load_appendage_modes(appendage, base_dir),
+                                             output_grids=tuple(appendage.output_grids)))
+    return out
 
 
 def build(scenario: Scenario) -> BuiltSystem:
@@ -184,6 +211,7 @@ def build(scenario: Scenario) -> BuiltSystem:
             mbs, hub_mass, hub_inertia, r_I, v_I, C_IB, omega_B, node_type,
             name=instance.name)
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
+        jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_I, v_I, C_IB, omega_B), base_dir)
         total_mass = body.mass + sum(a.mass for a in rigid) + sum(a.modeset.total_mass for a in flexible)
         gravity_items = None
         if gravity is not None:
@@ -191,11 +219,15 @@ def build(scenario: Scenario) -> BuiltSystem:
             # mass: the tidal difference across the appendages (1e-7 of g over 10 m in LEO) is left out.
             gravity_items = add_central_gravity(mbs, planet_marker, body.marker, total_mass, gravity)
             keep_alive += gravity_items.keep_alive
+            for appendage in jointed:
+                keep_alive += add_central_gravity(mbs, planet_marker, gravity_marker(mbs, appendage), appendage.mass,
+                                                  gravity).keep_alive
         held = [add_held_load(mbs, body.body, p) for p in loads]
         actuator_load = add_actuator_load(mbs, body.body, body.body) if _has_avionics(vehicle, instance) else None
+        drives = JointedDrives(jointed) if any(a.section.state == "driven" for a in jointed) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
                                                 hub_com_G, gravity=gravity_items, actuator_load=actuator_load,
-                                                propellant=tank))
+                                                propellant=tank, jointed=jointed, joint_control=drives))
 
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
@@ -219,11 +251,22 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
     from .multibody_outputs import tree_sample
     from .post import flexible_energy as fe
 
-    if sc.tree is not None:
-        hub = BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
-        six = tree_sample(mbs, sc, hub)["system_inertia_G"]
+    if sc.tree is not None or sc.jointed:
+        from .jointed_outputs import jointed_sample
+
+        if sc.tree is not None:
+            hub = BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
+            six = tree_sample(mbs, sc, hub)["system_inertia_G"]
+        else:
+            ovt = exu.OutputVariableType
+            hub = BodyState(np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.Position)),
+                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.Velocity)),
+                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.RotationMatrix)).reshape(3, 3),
+                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.AngularVelocityLocal)), sc.mass,
+                            sc.inertia_B)
+            six = jointed_sample(mbs, sc, hub)["system_inertia_G"]
         xx, yy, zz, xy, xz, yz = six
-        return sc.tree.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        return sc.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
     rigid += [fe.RigidPart(a.mass, a.com_B, a.inertia_cm_B) for a in sc.rigid_appendages]
     flexible = [(fe.FlexiblePart(a.modeset.grid_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),

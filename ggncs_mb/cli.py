@@ -113,6 +113,9 @@ def describe(scenario) -> str:
         vehicle = scenario.vehicle_of(sc)
         if vehicle.is_tree:
             lines.append("    built as a kinematic tree (minimal coordinates): moving joints or wheels")
+        elif vehicle.build_kind == "joints":
+            lines.append("    built with revolute joints (maximal coordinates, generalized-alpha): a flexible "
+                         "appendage on a moving joint")
         for appendage in vehicle.appendages:
             joint = appendage.joint
             how = "fixed" if joint.type == "fixed" else f"revolute, {joint.state} at {joint.angle_deg:g} deg"

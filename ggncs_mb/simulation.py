@@ -35,6 +35,7 @@ from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
 from .frames.quaternion import matrix_to_quat
+from .jointed_outputs import jointed_channels, jointed_sample
 from .multibody_outputs import tree_channels, tree_sample
 from .results import ChannelSpec, MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
@@ -135,6 +136,10 @@ def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     ti.absoluteTolerance = sim.absolute_tolerance
     ti.explicit.computeEndOfStepAccelerations = False  # -19 % time; accelerations are not output
     ti.generalizedAlpha.spectralRadius = sim.spectral_radius
+    # Newton's absolute residual tolerance: exudyn's 1e-10 cannot be met with coordinates of 7e6 m
+    # (an orbit) and small steps (measured: Newton failed at 1 ms with appendages on revolute
+    # joints); 1e-6 leaves the result as it was to 1e-7 of the joint angle's range.
+    ti.newton.absoluteTolerance = 1e-6
     settings.solution.file.write = False  # results go to the HDF5 file, not exudyn's text file
     settings.solution.sensors.writePeriod = 1e30
     return settings
@@ -194,7 +199,9 @@ class Simulation:
                 name = load.perturbation.name
                 specs.append(ChannelSpec(f"force_{name}_I", 3, "N", "I", f"{name} force, held between updates"))
                 specs.append(ChannelSpec(f"torque_{name}_B", 3, "N m", "B", f"{name} torque, held between updates"))
-            for app in sc.flexible_appendages:
+            if sc.jointed:
+                specs += jointed_channels(sc)
+            for app in ([] if sc.jointed else sc.flexible_appendages):
                 m = app.modeset.n_modes
                 specs.append(ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"))
                 specs.append(ChannelSpec(f"modal_rate_{app.name}", m, "1/s", app.name, "modal coordinate rates"))
@@ -203,7 +210,7 @@ class Simulation:
                                              f"elastic displacement of grid {grid}"))
                     specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
                                              f"elastic velocity of grid {grid}"))
-            if sc.rigid_appendages or sc.flexible_appendages:
+            if (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
                 specs += [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
             if sc.tree is not None:
                 specs += tree_channels(sc.tree)
@@ -296,7 +303,9 @@ class Simulation:
             for load in sc.held_loads:
                 out[(sc.name, f"force_{load.perturbation.name}_I")] = load.force_I
                 out[(sc.name, f"torque_{load.perturbation.name}_B")] = load.torque_B
-            if sc.rigid_appendages or sc.flexible_appendages:
+            if sc.jointed:
+                out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
+            elif sc.rigid_appendages or sc.flexible_appendages:
                 out.update(self.energy_sample(sc, state))
             if sc.tree is not None:
                 out.update({(sc.name, key): value for key, value in tree_sample(self.built.mbs, sc, state).items()})

@@ -519,19 +519,30 @@ class VehicleDefinition(Section):
         if len(torque_users) > 1:
             raise PydanticCustomError("avionics", "more than one actuator follows the torque command: {names}",
                                       {"names": ", ".join(torque_users)})
-        if self.is_tree:
+        if self.wheels:
             flexible = [a.name for a in self.appendages if a.type == "flexible"]
             if flexible:
                 raise PydanticCustomError(
-                    "appendage", "flexible appendages ({names}) cannot yet be combined with free, spring or driven "
-                    "joints or wheels: those are built as an exudyn kinematic tree, and flexible (FFRF) bodies "
-                    "attach to rigid-body nodes only", {"names": ", ".join(flexible)})
+                    "appendage", "flexible appendages ({names}) cannot yet be combined with wheels: wheels are built "
+                    "in an exudyn kinematic tree, and flexible (FFRF) bodies attach to rigid-body nodes only",
+                    {"names": ", ".join(flexible)})
         return self
 
     @property
+    def build_kind(self) -> str:
+        """How exudyn holds it: 'node' (fixed and locked appendages share the central body's node),
+        'tree' (moving joints or wheels, all rigid: one kinematic tree, minimal coordinates) or
+        'joints' (a flexible appendage and a moving joint: bodies on revolute joints, maximal
+        coordinates, generalized-alpha)."""
+        moving = any(a.joint.moves for a in self.appendages)
+        if self.wheels or (moving and not any(a.type == "flexible" for a in self.appendages)):
+            return "tree"
+        return "joints" if moving else "node"
+
+    @property
     def is_tree(self) -> bool:
-        """Built as a kinematic tree (minimal coordinates): some joint moves, or there are wheels."""
-        return bool(self.wheels) or any(a.joint.moves for a in self.appendages)
+        """Built as a kinematic tree (minimal coordinates): rigid appendages on moving joints, or wheels."""
+        return self.build_kind == "tree"
 
 
 class KeplerOrbit(Section):
@@ -753,6 +764,9 @@ class Scenario(Section):
                 if self.vehicle_of(sc).is_tree and self.simulation.solver == "generalized_alpha":
                     problems.append(f"{where}: its moving joints and wheels are built as a kinematic tree (no "
                                     "constraints); simulation.solver must be an explicit one (rk44, rk67, dopri5)")
+                if self.vehicle_of(sc).build_kind == "joints" and self.simulation.solver != "generalized_alpha":
+                    problems.append(f"{where}: a flexible appendage with a moving joint is built with revolute joints "
+                                    "(maximal coordinates); simulation.solver must be generalized_alpha")
                 wheels = [w.name for w in self.vehicle_of(sc).wheels]
                 for j, load in enumerate(sc.loads):
                     if load.type == "wheel_torque" and load.wheel not in wheels:

@@ -1,0 +1,130 @@
+"""Output channels of a spacecraft built with revolute joints (maximal coordinates).
+
+Everything is summed over its mass elements in I: the central body and the appendages on its node
+(rigid bodies, and the flexible ones' grids as point masses, the translational model the FFRF body
+holds), and each appendage on a moving joint (a rigid body at its node, or the grids of a flexible
+one on its own floating frame):
+
+- angular momentum about the system's centre of mass, in I;
+- kinetic energy, elastic energy (1/2 eta^T K eta), joint spring energy (1/2 k (angle - offset)^2);
+- joint angles, rates and torques; modal coordinates and rates; chosen grids' elastic displacement
+  and velocity, in A;
+- the system's centre of mass in G and its inertia about it, in G's axes.
+"""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+from numpy.typing import NDArray
+
+from .environment.perturbations import BodyState
+from .results import ChannelSpec
+
+FloatArray = NDArray[np.float64]
+_ovt = exu.OutputVariableType
+
+
+def jointed_channels(sc) -> list[ChannelSpec]:
+    specs = [
+        ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its "
+                                                          "centre of mass"),
+        ChannelSpec("kinetic_energy", 1, "J", "", "kinetic energy of all bodies"),
+        ChannelSpec("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
+        ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
+        ChannelSpec("system_com_G", 3, "m", "G", "centre of mass of the spacecraft"),
+        ChannelSpec("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: "
+                                                           "xx, yy, zz, xy, xz, yz"),
+    ]
+    for app in sc.jointed:
+        specs += [ChannelSpec(f"joint_angle_{app.name}", 1, "rad", "", f"{app.section.state} joint angle"),
+                  ChannelSpec(f"joint_rate_{app.name}", 1, "rad/s", "", "joint rate"),
+                  ChannelSpec(f"joint_torque_{app.name}", 1, "N m", "",
+                              "spring, damper or drive torque on the appendage about the joint axis")]
+    for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
+        m = app.modeset.n_modes
+        specs.append(ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"))
+        specs.append(ChannelSpec(f"modal_rate_{app.name}", m, "1/s", app.name, "modal coordinate rates"))
+        for grid in app.output_grids:
+            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_u_A", 3, "m", app.name,
+                                     f"elastic displacement of grid {grid}"))
+            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
+                                     f"elastic velocity of grid {grid}"))
+    return specs
+
+
+def _node_state(mbs: exu.MainSystem, node: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    return (np.asarray(mbs.GetNodeOutput(node, _ovt.Position)), np.asarray(mbs.GetNodeOutput(node, _ovt.Velocity)),
+            np.asarray(mbs.GetNodeOutput(node, _ovt.RotationMatrix)).reshape(3, 3),
+            np.asarray(mbs.GetNodeOutput(node, _ovt.AngularVelocity)))
+
+
+def _grid_index(modeset, grid: int) -> int:
+    return int(np.nonzero(modeset.grid_ids == grid)[0][0])
+
+
+def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatArray]:
+    """The channels of :func:`jointed_channels` now; ``hub`` is the central body's state."""
+    points: list[tuple[FloatArray, FloatArray, FloatArray]] = []  # (masses (n,), x_I (n, 3), v_I (n, 3))
+    bodies: list[tuple[float, FloatArray, FloatArray, FloatArray, FloatArray]] = []  # m, x, v, J_I, omega_I
+    out: dict[str, FloatArray] = {}
+    elastic = 0.0
+    C_IB, omega_I = hub.C_IB, hub.C_IB @ hub.omega_B
+    bodies.append((sc.mass, hub.r_I, hub.v_I, C_IB @ sc.inertia_B @ C_IB.T, omega_I))
+    for app in sc.rigid_appendages:
+        arm = C_IB @ app.com_B
+        bodies.append((app.mass, hub.r_I + arm, hub.v_I + np.cross(omega_I, arm), C_IB @ app.inertia_cm_B @ C_IB.T,
+                       omega_I))
+
+    def flexible_points(app, origin, velocity, C_IA, omega_A, positions_A, shapes_A):
+        nonlocal elastic
+        eta = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates))
+        eta_t = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t))
+        u_A = positions_A + np.einsum("i,ikl->kl", eta, shapes_A)
+        u_t_A = np.einsum("i,ikl->kl", eta_t, shapes_A)
+        x = origin + u_A @ C_IA.T
+        v = velocity + np.cross(omega_A, u_A @ C_IA.T) + u_t_A @ C_IA.T
+        points.append((app.modeset.grid_masses, x, v))
+        elastic += 0.5 * float(np.sum(app.stiffness * eta * eta))
+        out[f"modal_{app.name}"] = eta
+        out[f"modal_rate_{app.name}"] = eta_t
+        for grid in app.output_grids:
+            k = _grid_index(app.modeset, grid)
+            shapes = app.modeset.shapes[:, k, :3]
+            out[f"grid_{app.name}_{grid}_u_A"] = eta @ shapes
+            out[f"grid_{app.name}_{grid}_v_A"] = eta_t @ shapes
+
+    for app in sc.flexible_appendages:  # on the central body's node, positions and shapes in B
+        flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.positions_B, app.shapes_B)
+    spring = 0.0
+    for app in sc.jointed:
+        x, v, C_IA, w = _node_state(mbs, app.node)
+        if app.flexible:
+            flexible_points(app, x, v, C_IA, w, app.modeset.positions_A, app.modeset.shapes[:, :, :3])
+        else:
+            bodies.append((app.mass, x, v, C_IA @ app.inertia_A @ C_IA.T, w))
+        out[f"joint_angle_{app.name}"] = np.array([app.angle(mbs)])
+        out[f"joint_rate_{app.name}"] = np.array([app.rate(mbs)])
+        out[f"joint_torque_{app.name}"] = np.array([app.torque(mbs)])
+        spring += app.spring_energy(mbs)
+
+    masses = np.concatenate([p[0] for p in points] + [np.array([b[0] for b in bodies])])
+    x = np.vstack([p[1] for p in points] + [np.array([b[1] for b in bodies])])
+    v = np.vstack([p[2] for p in points] + [np.array([b[2] for b in bodies])])
+    total = float(masses.sum())
+    com, com_v = masses @ x / total, masses @ v / total
+    d, d_t = x - com, v - com_v
+    momentum = np.sum(masses[:, None] * np.cross(d, d_t), axis=0)
+    kinetic = 0.5 * float(np.sum(masses * np.sum(v * v, axis=1)))
+    inertia_I = np.einsum("k,kij->ij", masses, np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3)
+                          - np.einsum("ki,kj->kij", d, d))
+    for _, _, _, J_I, w in bodies:
+        momentum += J_I @ w
+        kinetic += 0.5 * float(w @ J_I @ w)
+        inertia_I += J_I
+    inertia_B = C_IB.T @ inertia_I @ C_IB
+    out.update({"angular_momentum_I": momentum, "kinetic_energy": np.array([kinetic]),
+                "elastic_energy": np.array([elastic]), "joint_spring_energy": np.array([spring]),
+                "system_com_G": sc.com_G + C_IB.T @ (com - hub.r_I),
+                "system_inertia_G": inertia_B[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]})
+    return out

@@ -1,0 +1,124 @@
+"""Flexible appendages on moving joints: bodies on revolute joints (maximal coordinates,
+generalized-alpha), checked against the independent G-frame reference (validation/gframe.py, scipy
+DOP853 at 1e-12, minimal coordinates: it holds energy and momentum to 1e-12).
+
+Generalized-alpha is second-order accurate: the tests check the order of convergence towards the
+reference (halving the step divides the error by about 4), the size of the error at a 1 ms step,
+and the conservation of momentum and energy, each with the margin it states.
+
+Not explained yet: below 1 ms the errors stop shrinking, at about 2e-5 of the hub rate's range and
+1e-3 of the modal coordinates' (the joint angle agrees to 1e-7). Neither the Newton tolerance nor
+the solver's restarts at the output instants move that floor (measured); the fixed-joint build
+agrees with the same reference to 1e-6, so the difference lies with the moving joint.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ggncs_mb.scenario import ScenarioError, scenario_from_dict
+from tests.helpers import run_in_memory, scenario_dict
+from validation import gframe
+from validation.compare import reference_spacecraft
+
+ROOT = Path(__file__).resolve().parents[1]
+HUB = {"mass_kg": 1500.0, "inertia_kg_m2": [1200.0, 900.0, 1400.0]}
+TILTED = {"euler_sequence": "321", "euler_angles_deg": [0.0, 0.0, 90.0]}  # hinge axis along -y of B
+
+
+def wing(state="free", **joint):
+    section = {"type": "revolute", "state": state, "position_G_m": [0.0, 1.0, 0.0], "orientation": TILTED, **joint}
+    return {"name": "wing", "type": "flexible", "modes_file": str(ROOT / "fem_modes" / "solar_array.modeset.h5"),
+            "mode_count": 9, "damping_ratio": 0.0, "joint": section}
+
+
+def free_floating(appendages, step, duration=20.0, omega_deg_s=(0.5, -0.3, 1.0)):
+    return scenario_dict(
+        environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
+        vehicles={"v": {"body": HUB, "appendages": appendages}},
+        spacecraft=[{"name": "sc", "vehicle": "v", "attitude": {"omega_B_deg_s": list(omega_deg_s)},
+                     "orbit": {"type": "cartesian", "position_km": [7000.0, 0, 0], "velocity_km_s": [0, 0, 0]}}],
+        simulation={"duration_s": duration, "solver": "generalized_alpha", "step_s": step, "output_step_s": 0.1})
+
+
+def errors_against_reference(data, joint):
+    """Largest errors of hub rate, joint angle and modal coordinates, each over its range."""
+    scenario = scenario_from_dict(data)
+    _, rec = run_in_memory(scenario)
+    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si)
+    states = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=rec.t).x]
+
+    def relative(values, reference):
+        return float(np.max(np.abs(values - reference)) / np.max(np.ptp(reference, axis=0)))
+
+    errors = {"hub rate": relative(rec["sc/omega_B"], np.array([s.omega_G for s in states])),
+              "joint angle": relative(rec[f"sc/joint_angle_{joint}"][:, 0], np.array([s.theta[joint] for s in states]))}
+    if "wing" in [a["name"] for a in data["vehicles"]["v"]["appendages"]]:
+        errors["modes"] = relative(rec["sc/modal_wing"], np.array([s.eta["wing"] for s in states]))
+    return errors, rec
+
+
+def test_flexible_wing_on_a_free_hinge_converges_to_the_reference():
+    """Measured, errors over their ranges (hub rate, joint angle, modes): at 4 ms 2.5e-4, 3e-7,
+    1.7e-2; at 2 ms 6.6e-5, 2.5e-7, 4.4e-3; at 1 ms 2.8e-5, 2.1e-7, 1.4e-3. From 4 to 2 ms the
+    integration error dominates and falls at second order (ratio 3.7 and 4.0; the test asks for
+    more than 3, order 1.6); the joint angle is within the issue's 1e-6 throughout."""
+    coarse, _ = errors_against_reference(free_floating([wing()], 0.004), "wing")
+    fine, rec = errors_against_reference(free_floating([wing()], 0.002), "wing")
+    assert np.ptp(rec["sc/joint_angle_wing"]) > 0.01  # the hinge did turn
+    for key in ("hub rate", "modes"):
+        assert coarse[key] / fine[key] > 3.0, (key, coarse[key], fine[key])
+    assert fine["joint angle"] < 1e-6
+    assert fine["hub rate"] < 1e-4
+    assert fine["modes"] < 6e-3
+
+
+def test_spring_hinge_with_a_flexible_wing_holds_momentum_and_energy():
+    """Torque-free, the hinge swinging from 3 deg on a 200 N m/rad spring: momentum and energy are
+    constant up to generalized-alpha's error (measured at 1 ms: 2.6e-6 and 1.1e-5; the kinematic
+    tree, with rigid links only, holds 1e-13)."""
+    data = free_floating([wing("spring", stiffness_N_m_rad=200.0, angle_deg=3.0)], 0.001)
+    _, rec = run_in_memory(scenario_from_dict(data))
+    momentum = rec["sc/angular_momentum_I"]
+    energy = rec["sc/kinetic_energy"][:, 0] + rec["sc/elastic_energy"][:, 0] + rec["sc/joint_spring_energy"][:, 0]
+    assert np.max(np.linalg.norm(momentum - momentum[0], axis=1)) / np.linalg.norm(momentum[0]) < 1e-5
+    assert np.max(np.abs(energy - energy[0])) / energy[0] < 5e-5
+    assert np.ptp(rec["sc/joint_spring_energy"][:, 0]) > 1e-3 * energy[0]  # the spring worked
+
+
+def test_rigid_panel_on_a_spring_hinge_beside_a_locked_flexible_wing():
+    """A rigid appendage on a moving joint of a spacecraft built with joints: its hinge angle
+    agrees with the reference to 1e-6 of its range at 1 ms (measured 5e-7)."""
+    panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {"type": "revolute", "state": "spring",
+                                                          "stiffness_N_m_rad": 100.0, "angle_deg": 5.0,
+                                                          "position_G_m": [1.5, 0, 0]}}
+    locked = {**wing(), "joint": {"type": "revolute", "state": "locked", "position_G_m": [0.0, 1.0, 0.0]}}
+    errors, _ = errors_against_reference(free_floating([panel, locked], 0.001), "panel")
+    assert errors["joint angle"] < 1e-6
+
+
+def test_a_driven_flexible_array_follows_its_drive():
+    """A solar-array drive turning the flexible wing at 15 deg/s (servo 5000 N m/rad, 3000 N m s/rad):
+    after the start-up the angle follows the reference to within 1 deg, and turns on past 180 deg
+    (the connector counts whole turns)."""
+    drive = {"mode": "rate", "rate_deg_s": 15.0, "stiffness_N_m_rad": 5000.0, "damping_N_m_s_rad": 3000.0,
+             "update_interval_s": 0.01}
+    data = free_floating([wing("driven", drive=drive)], 0.005, duration=16.0, omega_deg_s=(0.0, 0.0, 0.0))
+    _, rec = run_in_memory(scenario_from_dict(data))
+    angle = np.degrees(rec["sc/joint_angle_wing"][:, 0])
+    later = rec.t > 5.0
+    assert np.max(np.abs(angle[later] - 15.0 * rec.t[later])) < 1.0
+    assert angle[-1] > 200.0
+    assert np.max(np.abs(rec["sc/joint_torque_wing"][:, 0])) > 0.0
+
+
+def test_the_joints_build_needs_generalized_alpha():
+    data = free_floating([wing()], 0.01)
+    data["simulation"] = {"duration_s": 1.0, "solver": "rk44", "step_s": 0.01, "output_step_s": 0.1}
+    with pytest.raises(ScenarioError, match=r"simulation\.solver must be generalized_alpha"):
+        scenario_from_dict(data)
