@@ -31,6 +31,7 @@ def jointed_channels(sc) -> list[ChannelSpec]:
                                                           "centre of mass"),
         ChannelSpec("kinetic_energy", 1, "J", "", "kinetic energy of all bodies"),
         ChannelSpec("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
+        ChannelSpec("kinetic_energy_elastic", 1, "J", "", "kinetic energy of the modal rates alone (1/2 sum m |u'|^2)"),
         ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
         ChannelSpec("system_com_G", 3, "m", "G", "centre of mass of the spacecraft"),
         ChannelSpec("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: "
@@ -76,8 +77,10 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         bodies.append((app.mass, hub.r_I + arm, hub.v_I + np.cross(omega_I, arm), C_IB @ app.inertia_cm_B @ C_IB.T,
                        omega_I))
 
+    elastic_kinetic = 0.0
+
     def flexible_points(app, origin, velocity, C_IA, omega_A, positions_A, shapes_A):
-        nonlocal elastic
+        nonlocal elastic, elastic_kinetic
         eta = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates))
         eta_t = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t))
         u_A = positions_A + np.einsum("i,ikl->kl", eta, shapes_A)
@@ -86,6 +89,7 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         v = velocity + np.cross(omega_A, u_A @ C_IA.T) + u_t_A @ C_IA.T
         points.append((app.modeset.grid_masses, x, v))
         elastic += 0.5 * float(np.sum(app.stiffness * eta * eta))
+        elastic_kinetic += 0.5 * float(np.sum(app.modeset.grid_masses * np.sum(u_t_A * u_t_A, axis=1)))
         out[f"modal_{app.name}"] = eta
         out[f"modal_rate_{app.name}"] = eta_t
         for grid in app.output_grids:
@@ -124,7 +128,8 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         inertia_I += J_I
     inertia_B = C_IB.T @ inertia_I @ C_IB
     out.update({"angular_momentum_I": momentum, "kinetic_energy": np.array([kinetic]),
-                "elastic_energy": np.array([elastic]), "joint_spring_energy": np.array([spring]),
+                "elastic_energy": np.array([elastic]), "kinetic_energy_elastic": np.array([elastic_kinetic]),
+                "joint_spring_energy": np.array([spring]),
                 "system_com_G": sc.com_G + C_IB.T @ (com - hub.r_I),
                 "system_inertia_G": inertia_B[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]})
     return out

@@ -199,25 +199,29 @@ def plot_power_balance(results: Results, path: Path) -> Path:
 
 
 def plot_elastic(results: Results, path: Path) -> Path:
-    """Seed Fig. 13: elastic energy, elastic and damping power, and the modal coordinates."""
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    """Seed Fig. 13: elastic energy, elastic and damping power (where output), and the modal coordinates."""
+    with_power = any("power_elastic" in results.channels[name] for name in results.spacecraft_names)
+    fig, axes = plt.subplots(3 if with_power else 2, 1, figsize=(9, 8 if with_power else 6), sharex=True)
+    energy_ax, modal_ax = axes[0], axes[-1]
     t = results.time
     for name in results.spacecraft_names:
         channels = results.channels[name]
         if "elastic_energy" in channels:
-            axes[0].plot(t, results[f"{name}/elastic_energy"][:, 0], lw=0.9, label=f"{name} elastic potential")
-            axes[0].plot(t, results[f"{name}/kinetic_energy_elastic"][:, 0], lw=0.9,
-                         label=f"{name} kinetic, modal rates")
+            energy_ax.plot(t, results[f"{name}/elastic_energy"][:, 0], lw=0.9, label=f"{name} elastic potential")
+            energy_ax.plot(t, results[f"{name}/kinetic_energy_elastic"][:, 0], lw=0.9,
+                           label=f"{name} kinetic, modal rates")
+        if "power_elastic" in channels:
             axes[1].plot(t, results[f"{name}/power_elastic"][:, 0], lw=0.9, label=f"{name} elastic")
             axes[1].plot(t, results[f"{name}/power_damping"][:, 0], lw=0.9, label=f"{name} damping")
         for channel in channels:
             if channel.startswith("modal_") and not channel.startswith("modal_rate_"):
                 q = results[f"{name}/{channel}"]
                 for k in range(q.shape[1]):
-                    axes[2].plot(t, q[:, k], lw=0.7, label=f"{channel.removeprefix('modal_')} {k + 1}")
-    axes[0].set_ylabel("energy [J]")
-    axes[1].set_ylabel("power [W]")
-    axes[2].set(ylabel="modal coordinates [-]", xlabel="time [s]")
+                    modal_ax.plot(t, q[:, k], lw=0.7, label=f"{channel.removeprefix('modal_')} {k + 1}")
+    energy_ax.set_ylabel("energy [J]")
+    if with_power:
+        axes[1].set_ylabel("power [W]")
+    modal_ax.set(ylabel="modal coordinates [-]", xlabel="time [s]")
     for a in axes:
         a.grid(True, lw=0.3)
         if a.get_legend_handles_labels()[0]:
