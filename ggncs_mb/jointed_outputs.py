@@ -51,6 +51,8 @@ def jointed_channels(sc) -> list[ChannelSpec]:
                                      f"elastic displacement of grid {grid}"))
             specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
                                      f"elastic velocity of grid {grid}"))
+            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_a_A", 3, "m/s^2", app.name,
+                                     f"elastic acceleration of grid {grid}"))
     return specs
 
 
@@ -97,6 +99,8 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
             shapes = app.modeset.shapes[:, k, :3]
             out[f"grid_{app.name}_{grid}_u_A"] = eta @ shapes
             out[f"grid_{app.name}_{grid}_v_A"] = eta_t @ shapes
+            out[f"grid_{app.name}_{grid}_a_A"] = np.asarray(
+                mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) @ shapes
 
     for app in sc.flexible_appendages:  # on the central body's node, positions and shapes in B
         flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.positions_B, app.shapes_B)

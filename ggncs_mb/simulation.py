@@ -120,6 +120,12 @@ def output_times(duration: float, step: float) -> NDArray[np.float64]:
     return times
 
 
+def modal_accelerations(mbs: exu.MainSystem, appendage) -> NDArray[np.float64]:
+    """Second time derivatives of a flexible appendage's modal coordinates at the end of the last
+    step (explicit solvers compute them only with ``computeEndOfStepAccelerations``)."""
+    return np.asarray(mbs.GetNodeOutput(appendage.modal_node, exu.OutputVariableType.Coordinates_tt))
+
+
 def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     """exudyn settings of one output interval (the run moves the end time along)."""
     settings = exu.SimulationSettings()
@@ -210,6 +216,8 @@ class Simulation:
                                              f"elastic displacement of grid {grid}"))
                     specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
                                              f"elastic velocity of grid {grid}"))
+                    specs.append(ChannelSpec(f"grid_{app.name}_{grid}_a_A", 3, "m/s^2", app.name,
+                                             f"elastic acceleration of grid {grid}"))
             if (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
                 specs += [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
             if sc.tree is not None:
@@ -352,6 +360,7 @@ class Simulation:
                 shapes = app.grid_shapes_A(grid)
                 result[(sc.name, f"grid_{app.name}_{grid}_u_A")] = eta @ shapes
                 result[(sc.name, f"grid_{app.name}_{grid}_v_A")] = eta_dot @ shapes
+                result[(sc.name, f"grid_{app.name}_{grid}_a_A")] = modal_accelerations(mbs, app) @ shapes
         return result
 
     def run(self, writer: ResultsWriter | MemoryRecorder | None = None, progress: bool = True) -> RunSummary:
@@ -366,6 +375,8 @@ class Simulation:
         bar = tqdm(total=float(self.sim.duration_s), unit="s sim", disable=not progress, leave=False,
                    bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
         times, is_output, due = self.times, self.is_output, self.due
+        if any(app.output_grids for sc in self.built.spacecraft for app in [*sc.flexible_appendages, *sc.jointed]):
+            settings.timeIntegration.explicit.computeEndOfStepAccelerations = True  # the grids' accelerations
         if any(sc.propellant is not None for sc in self.avionics):
             settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as the thrusters burn
         n_held, n_controls = len(self.held), len(self.controls)
