@@ -255,7 +255,8 @@ def test_external_forces_leave_the_motion_about_the_centre_of_mass_alone():
 
 
 def test_validate_covers_moving_joints_and_wheels():
-    """`ggncs validate` on a tree: mass properties, histories against the G-frame run, energy balance."""
+    """`ggncs validate` on a tree: mass properties, coupled frequencies (the two spring hinges),
+    histories against the G-frame run, energy balance."""
     from validation.compare import compare
 
     vehicle = hinged_panels("spring", angle1=0.0, angle2=0.0, wheels=[{**WHEEL, "speed_rpm": 1000.0}])
@@ -264,5 +265,5 @@ def test_validate_covers_moving_joints_and_wheels():
     results, _ = compare(scenario_from_dict(data))
     names = [r.name for r in results]
     assert "joint panel_2 angle history" in names and "wheel wheel_1 speed history" in names
-    assert "energy balance (exudyn)" in names
+    assert "energy balance (exudyn)" in names and "coupled eigenfrequencies" in names
     assert all(r.passed for r in results), [(r.name, r.error) for r in results if not r.passed]

@@ -204,10 +204,26 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     return results, data
 
 
+def tree_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
+    """Coupled frequencies of the tree (exudyn linearises it at the start, joints' springs and drive
+    servos as stiffness, velocity terms left out) against the reference's, which does the same."""
+    values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False,
+                                                         useAbsoluteValues=True)[0])
+    f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
+    f_ref = np.sort(model.eigenfrequencies(x0))
+    f_ref = f_ref[f_ref > 1e-6]
+    if f_ref.size == 0:
+        return None  # no spring or servo: nothing but rigid-body motion
+    f_exu = f_exu[-f_ref.size:]
+    error = float(np.max(np.abs(f_exu - f_ref) / f_ref))
+    return Comparison("coupled eigenfrequencies", error, 1e-6,
+                      f"{f_ref.size} frequencies, {f_ref.min():.4g}-{f_ref.max():.4g} Hz (springs and drive servos)")
+
+
 def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dict) -> list[Comparison]:
     """A spacecraft with moving joints or wheels (exudyn's kinematic tree) against the reference:
-    mass properties at the start, histories of the hub rate, joint angles and wheel speeds, and the
-    conservation of angular momentum and the energy balance of the exudyn run."""
+    mass properties and coupled frequencies at the start, histories of the hub rate, joint angles and
+    wheel speeds, and the conservation of angular momentum and the energy balance of the exudyn run."""
     from scipy.integrate import simpson
 
     from ggncs_mb.results import MemoryRecorder
@@ -228,6 +244,9 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     results.append(Comparison("system inertia at the start", float(np.max(np.abs(
         recorder[f"{sc.name}/system_inertia_G"][0] - inertia)) / np.max(np.abs(inertia))), 1e-9,
         "largest component difference, relative to the largest"))
+    frequencies = tree_frequencies(built, model, x0)
+    if frequencies is not None:
+        results.append(frequencies)
 
     def history(name: str, exu_values, ref_values) -> Comparison:
         span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
