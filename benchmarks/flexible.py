@@ -30,6 +30,7 @@ VARIANTS = {
     "dopri5 1e-10, out 50 ms": {"relative_tolerance": 1e-10, "absolute_tolerance": 1e-10, "output_step_s": 0.05},
     "rk44 10 ms, out 50 ms": {"solver": "rk44", "step_s": 0.01, "output_step_s": 0.05},
     "rk44 25 ms, out 50 ms": {"solver": "rk44", "step_s": 0.025, "output_step_s": 0.05},
+    "rk44 25 ms, out 250 ms": {"solver": "rk44", "step_s": 0.025, "output_step_s": 0.25},
 }
 
 

@@ -342,11 +342,9 @@ class Simulation:
             p_elastic += fe.elastic_power(part, eta, eta_dot)
             p_damping += fe.damping_power(part, eta_dot)
         p_external = sum(float(load.torque_B @ omega_B) + float(load.force_I @ state.v_I) for load in sc.held_loads)
-        rigid_motion = [(part, eta, np.zeros_like(eta_dot)) for part, eta, eta_dot in flexible]
-        zero = np.zeros(3)
-        out = {"kinetic_energy": fe.kinetic_energy(v_B, omega_B, rigid, flexible),
-               "kinetic_energy_rigid": fe.kinetic_energy(v_B, omega_B, rigid, rigid_motion),
-               "kinetic_energy_elastic": fe.kinetic_energy(zero, zero, [], flexible),
+        kinetic, kinetic_rigid, kinetic_elastic = fe.kinetic_energy_parts(v_B, omega_B, rigid, flexible)
+        out = {"kinetic_energy": kinetic, "kinetic_energy_rigid": kinetic_rigid,
+               "kinetic_energy_elastic": kinetic_elastic,
                "elastic_energy": elastic,
                "power_external": p_external, "power_elastic": p_elastic, "power_damping": p_damping}
         result = {(sc.name, key): np.array([value]) for key, value in out.items()}

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import lsq_linear
 
-from ..frames.quaternion import cross3
+from ..frames.rotation import cross3
 from .ports import ActuatorOutput, Commands, Truth
 
 FloatArray = NDArray[np.float64]

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..frames.quaternion import cross3, quat_conjugate, quat_multiply
+from ..frames.quaternion import quat_conjugate, quat_multiply
+from ..frames.rotation import cross3
 from .guidance import AttitudeReference, NavigationState, rotation_matrix
 
 FloatArray = NDArray[np.float64]

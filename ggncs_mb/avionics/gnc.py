@@ -25,7 +25,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..frames.quaternion import cross3, quat_error_angle, quat_multiply, quat_normalize
+from ..frames.quaternion import quat_error_angle, quat_multiply, quat_normalize
+from ..frames.rotation import cross3
 from .actuators import WheelSpec
 from .control import MomentumDumping, PidController, attitude_error
 from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, rotation_matrix

@@ -42,7 +42,7 @@ from exudyn.utilities import (
 )
 
 from ..flexible.modeset import ModeSet
-from ..frames.quaternion import cross3
+from ..frames.rotation import cross3
 from ..scenario.schema import DriveSection, JointSection
 from .appendages import _matrix_container, _ModeSetAsFEM, joint_rotation
 

@@ -47,7 +47,7 @@ from exudyn.utilities import (
     SensorKinematicTree,
 )
 
-from ..frames.quaternion import cross3
+from ..frames.rotation import cross3
 from ..scenario.schema import DriveSection, VehicleDefinition, WheelSection, inertia_matrix
 from .appendages import inertia_about_point, joint_rotation
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .quaternion import cross3
+from .rotation import cross3
 
 FloatArray = NDArray[np.float64]
 

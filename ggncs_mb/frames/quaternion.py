@@ -48,13 +48,6 @@ def quat_conjugate(q: ArrayLike) -> FloatArray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def cross3(a: ArrayLike, b: ArrayLike) -> FloatArray:
-    """a x b of two 3-vectors: numpy's general ``cross`` costs some 20 us a call, this 2 us."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
 def quat_multiply(p: ArrayLike, q: ArrayLike) -> FloatArray:
     """Hamilton product p * q (scalar first)."""
     p = _as_quat(p)

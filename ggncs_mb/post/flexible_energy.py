@@ -40,19 +40,28 @@ class FlexiblePart:
     damping: FloatArray  # (m,)
 
 
-def kinetic_energy(v_B: FloatArray, omega_B: FloatArray, rigid: list[RigidPart],
-                   flexible: list[tuple[FlexiblePart, FloatArray, FloatArray]]) -> float:
-    """Total kinetic energy (J); ``flexible`` pairs each part with its (eta, eta_dot)."""
-    total = 0.0
+def kinetic_energy_parts(v_B: FloatArray, omega_B: FloatArray, rigid: list[RigidPart],
+                         flexible: list[tuple[FlexiblePart, FloatArray, FloatArray]]) -> tuple[float, float, float]:
+    """(total, rigid-motion part, modal-rate part) of the kinetic energy (J), in one pass: the total;
+    the same with the modal rates set to zero; 1/2 sum m |u'|^2 alone. ``flexible`` pairs each part
+    with its (eta, eta_dot)."""
+    total = rigid_motion = elastic = 0.0
     for part in rigid:
         v_c = v_B + cross(omega_B, part.com_B)
-        total += 0.5 * part.mass * float(v_c @ v_c) + 0.5 * float(omega_B @ part.inertia_cm_B @ omega_B)
+        value = 0.5 * part.mass * float(v_c @ v_c) + 0.5 * float(omega_B @ part.inertia_cm_B @ omega_B)
+        total += value
+        rigid_motion += value
     for part, eta, eta_dot in flexible:
-        u = np.einsum("i,ikl->kl", eta, part.shapes_B)
-        u_dot = np.einsum("i,ikl->kl", eta_dot, part.shapes_B)
-        v_k = v_B + cross(omega_B, part.positions_B + u) + u_dot
-        total += 0.5 * float(np.sum(part.grid_masses * np.sum(v_k * v_k, axis=1)))
-    return total
+        m, n = part.shapes_B.shape[:2]
+        flat = part.shapes_B.reshape(m, 3 * n)
+        u = (eta @ flat).reshape(n, 3)
+        u_dot = (eta_dot @ flat).reshape(n, 3)
+        base = v_B + cross(omega_B, part.positions_B + u)
+        moving = base + u_dot
+        total += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", moving, moving))
+        rigid_motion += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", base, base))
+        elastic += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", u_dot, u_dot))
+    return total, rigid_motion, elastic
 
 
 def elastic_energy(part: FlexiblePart, eta: FloatArray) -> float:
