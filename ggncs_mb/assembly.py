@@ -111,7 +111,6 @@ def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.
                    base_dir) -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
     """The appendages of a vehicle on the central body's node (fixed and locked joints)."""
     from .scenario.instantiate import load_appendage_modes
-    from .scenario.schema import inertia_matrix
 
     rigid, flexible = [], []
     for appendage in vehicle.appendages:
@@ -122,8 +121,7 @@ def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G  # node frame: origin at the centre of mass
         if appendage.type == "rigid":
             rigid.append(add_rigid_appendage(mbs, hub.node, appendage.name, appendage.mass_kg,
-                                             inertia_matrix(appendage.inertia_kg_m2),
-                                             np.asarray(appendage.center_of_mass_A_m), r_BJ, C_BA))
+                                             appendage.inertia_J, appendage.center_of_mass_J_m, r_BJ, C_BA))
         else:
             modeset = load_appendage_modes(appendage, base_dir)
             flexible.append(add_flexible_appendage(mbs, hub.node, appendage.name, modeset, r_BJ, C_BA, node_type,
@@ -135,7 +133,6 @@ def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, co
                            base_dir) -> list[JointedAppendage]:
     """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
     from .scenario.instantiate import load_appendage_modes
-    from .scenario.schema import inertia_matrix
 
     out = []
     for appendage in vehicle.appendages:
@@ -145,8 +142,8 @@ def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, co
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
         if appendage.type == "rigid":
             out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
-                                             mass=appendage.mass_kg, inertia_A=inertia_matrix(appendage.inertia_kg_m2),
-                                             com_A=np.asarray(appendage.center_of_mass_A_m, dtype=float)))
+                                             mass=appendage.mass_kg, inertia_A=appendage.inertia_J,
+                                             com_A=appendage.center_of_mass_J_m))
         else:
             out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
                                              modeset=load_appendage_modes(appendage, base_dir),

@@ -125,18 +125,21 @@ def test_the_joints_build_needs_generalized_alpha():
 
 
 def test_the_array_drive_scenario_turns_both_flexible_arrays_and_keeps_zero_momentum():
-    """scenarios/flexible_array_drive.toml: both drives turn their arrays 20 deg between 1 and 11 s.
-    From rest, the system's angular momentum stays zero (internal torques only) to generalized-
-    alpha's error: measured 5e-9 of the angular impulse a drive gives its array (bound 1e-6); the
-    arrays end at 20 deg to 2e-4 deg (bound 0.01 deg) while the hub has turned the other way."""
+    """scenarios/flexible_array_drive.toml: the drives turn both arrays 20 deg about G y (their long
+    axes, put on the joints' z by orientation_in_joint) between 1 and 11 s. From rest, the system's
+    angular momentum stays zero (internal torques only) to generalized-alpha's error: measured 5e-11
+    of the angular impulse a drive gives its array (bound 1e-6). The arrays end at their commanded
+    angles to 2e-5 deg (bound 0.01 deg); the hub has turned the other way about y, by the arrays'
+    share of the inertia about y (measured 0.53 deg)."""
     from ggncs_mb.scenario import load_scenario
 
     _, rec = run_in_memory(load_scenario(ROOT / "scenarios" / "flexible_array_drive.toml"))
-    for name in ("array_plus_y", "array_minus_y"):
-        assert np.degrees(rec[f"flexsat/joint_angle_{name}"][-1, 0]) == \
-            pytest.approx(20.0, abs=0.01)
+    for name, commanded in (("array_plus_y", 20.0), ("array_minus_y", -20.0)):
+        assert np.degrees(rec[f"flexsat/joint_angle_{name}"][-1, 0]) == pytest.approx(commanded, abs=0.01)
     torque = np.abs(rec["flexsat/joint_torque_array_plus_y"][:, 0])
     # the momentum an array gets from its drive: the integral of the drive torque until it peaks
     scale = float(np.max(np.cumsum(torque) * (rec.t[1] - rec.t[0])))
     assert np.max(np.linalg.norm(rec["flexsat/angular_momentum_I"], axis=1)) < 1e-6 * scale
-    assert np.degrees(2 * np.arccos(min(1.0, rec["flexsat/q_IB"][-1, 0]))) > 5.0
+    q_end = rec["flexsat/q_IB"][-1]
+    assert 2 * np.degrees(np.arcsin(-q_end[2])) > 0.3  # about y, against the arrays' +y
+    assert np.max(np.abs(q_end[[1, 3]])) < 1e-9

@@ -6,6 +6,8 @@ joint, the rigid-body equivalence (the same motion as one rigid body with the co
 by the parallel-axis theorem); the flexible appendage's modal frequency on a clamped base.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import simpson
@@ -245,3 +247,44 @@ def test_central_body_from_a_mesh(tmp_path):
     path.write_text(scenario_to_toml(scenario).replace("box.stl", "open.stl"))
     with pytest.raises(ScenarioError, match=r"vehicles\.v\.body\.mesh\.file: .*not a closed solid"):
         load_scenario(path)
+
+
+def test_an_appendage_turned_in_its_joint_is_the_same_as_the_joint_turned(tmp_path):
+    """The wing on -y placed two ways: its joint turned 180 deg about z (as built above), or the joint
+    aligned and the wing's own axes turned 180 deg about z by orientation_in_joint. For a locked
+    joint both put every grid in the same place, so the runs agree to round-off."""
+    turned_joint = flexible_satellite(tmp_path, duration=3.0)
+    turned_wing = turned_joint.model_copy(deep=True)
+    wing = turned_wing.vehicles["sat"].appendages[1]
+    wing.orientation_in_joint = wing.joint.orientation
+    wing.joint.orientation = type(wing.joint.orientation)()
+    _, a = run_in_memory(turned_joint)
+    _, b = run_in_memory(turned_wing)
+    np.testing.assert_allclose(b["sat/system_inertia_G"], a["sat/system_inertia_G"], rtol=1e-12, atol=1e-9)
+    scale = np.max(np.abs(a["sat/omega_B"]))
+    np.testing.assert_allclose(b["sat/omega_B"], a["sat/omega_B"], atol=1e-10 * scale)
+    np.testing.assert_allclose(b["sat/modal_wing_minus_y"], a["sat/modal_wing_minus_y"], atol=1e-9)
+
+
+def test_a_rotated_mode_set_keeps_its_modes():
+    """ModeSet.rotated: frequencies and generalized masses are unchanged, vectors turn (a turn and its
+    inverse give the original back), and so does the mass matrix's rigid-body inertia."""
+    from ggncs_mb.frames.quaternion import quat_from_axis_angle, quat_to_matrix
+    from ggncs_mb.scenario import load_scenario
+    from ggncs_mb.scenario.instantiate import load_appendage_modes
+
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "flexible_satellite.toml")
+    modes = load_appendage_modes(scenario.vehicles["flexsat"].appendages[0], scenario.base_dir)
+    C = quat_to_matrix(quat_from_axis_angle([1.0, 2.0, -0.5], 0.7))
+    turned = modes.rotated(C)
+    np.testing.assert_array_equal(turned.frequencies_hz, modes.frequencies_hz)
+    np.testing.assert_allclose(turned.positions_A, modes.positions_A @ C.T, atol=1e-15)
+    back = turned.rotated(C.T)
+    np.testing.assert_allclose(back.shapes, modes.shapes, atol=1e-14)
+    np.testing.assert_allclose(back.grid_inertias, modes.grid_inertias, atol=1e-14)
+
+    def inertia(m):
+        p = m.positions_A
+        return np.einsum("k,kij->ij", m.grid_masses, np.einsum("ki,ki->k", p, p)[:, None, None] * np.eye(3)
+                         - np.einsum("ki,kj->kij", p, p))
+    np.testing.assert_allclose(inertia(turned), C @ inertia(modes) @ C.T, rtol=1e-12, atol=1e-9)

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ggncs_mb.scenario.instantiate import load_appendage_modes
-from ggncs_mb.scenario.schema import Scenario, inertia_matrix
+from ggncs_mb.scenario.schema import Scenario
 
 from . import gframe
 
@@ -82,8 +82,8 @@ def reference_spacecraft(scenario: Scenario, translational: bool = True) -> gfra
     for app in vehicle.appendages:
         joint = reference_joint(app.joint)
         if app.type == "rigid":
-            appendages.append(gframe.RigidAppendage(app.name, app.mass_kg, inertia_matrix(app.inertia_kg_m2),
-                                                    tuple(app.center_of_mass_A_m), joint))
+            appendages.append(gframe.RigidAppendage(app.name, app.mass_kg, app.inertia_J,
+                                                    tuple(app.center_of_mass_J_m), joint))
         else:
             modes = load_appendage_modes(app, scenario.base_dir)
             appendages.append(gframe.ModalAppendage(app.name, modes, joint, include_rotation=True))

@@ -48,7 +48,7 @@ from exudyn.utilities import (
 )
 
 from ..frames.rotation import cross3
-from ..scenario.schema import DriveSection, VehicleDefinition, WheelSection, inertia_matrix
+from ..scenario.schema import DriveSection, VehicleDefinition, WheelSection
 from .appendages import inertia_about_point, joint_rotation
 
 HUB_LINK = 5
@@ -254,8 +254,8 @@ def merged_hub(hub_mass: float, hub_inertia: np.ndarray, hub_com_G: np.ndarray, 
         joint = appendage.joint
         C_BA = joint_rotation(joint.orientation.matrix(), np.radians(joint.angle_deg))
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - hub_com_G
-        com_B = r_BJ + C_BA @ np.asarray(appendage.center_of_mass_A_m)
-        parts.append((appendage.mass_kg, com_B, C_BA @ inertia_matrix(appendage.inertia_kg_m2) @ C_BA.T))
+        com_B = r_BJ + C_BA @ appendage.center_of_mass_J_m
+        parts.append((appendage.mass_kg, com_B, C_BA @ appendage.inertia_J @ C_BA.T))
     mass = sum(m for m, _, _ in parts)
     com = sum(m * c for m, c, _ in parts) / mass
     inertia = sum(inertia_about_point(m, i, c - com) for m, c, i in parts)
@@ -291,14 +291,14 @@ def add_tree_spacecraft(mbs: exu.MainSystem, vehicle: VehicleDefinition, hub_mas
         C_BJ = joint.orientation.matrix()
         angle, rate = np.radians(joint.angle_deg), np.radians(joint.rate_deg_s)
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - hub_com_G
-        com_A = np.asarray(appendage.center_of_mass_A_m, dtype=float)
+        com_A = appendage.center_of_mass_J_m
         k = len(types)
         types.append(exu.JointType.RevoluteZ)
         parents.append(HUB_LINK)
         transformations.append(C_BJ)
         offsets.append(r_BJ)
         masses.append(float(appendage.mass_kg))
-        inertias.append(inertia_matrix(appendage.inertia_kg_m2))
+        inertias.append(appendage.inertia_J)
         coms.append(com_A)
         names.append(appendage.name)
         q0.append(float(angle))

@@ -111,6 +111,16 @@ class ModeSet:
             M[6 * k + 3:6 * k + 6, 6 * k + 3:6 * k + 6] = self.grid_inertias[k]
         return M
 
+    def rotated(self, C_JA: np.ndarray) -> ModeSet:
+        """The same mode set with its vectors in another frame J (``C_JA`` takes A components to J):
+        grid positions, translational and rotational mode shapes, grid inertias."""
+        C = np.asarray(C_JA, dtype=float)
+        shapes = np.concatenate([self.shapes[..., :3] @ C.T, self.shapes[..., 3:] @ C.T], axis=-1)
+        inertias = np.einsum("ij,njk,lk->nil", C, self.grid_inertias, C)
+        return ModeSet(self.grid_ids, self.positions_A @ C.T, self.grid_masses, inertias, shapes, self.frequencies_hz,
+                       self.generalized_masses, self.damping_ratios, self.interface_grid, self.boundary, self.source,
+                       self.name, dict(self.extra))
+
     def select(self, count: int | None = None, band_hz: tuple[float, float] | None = None,
                damping: float | list[float] | None = None) -> ModeSet:
         """The first ``count`` modes, or those within ``band_hz``, with new damping ratios."""

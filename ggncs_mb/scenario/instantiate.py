@@ -253,4 +253,7 @@ def load_appendage_modes(appendage, base_dir: Path | None = None):
         modes = read_nastran_modes(resolve(appendage.nastran_bdf, base_dir), resolve(appendage.nastran_op2, base_dir),
                                    appendage.nastran_units, interface_grid=appendage.interface_grid,
                                    name=appendage.name)
-    return modes.select(appendage.mode_count, band, appendage.damping_ratio)
+    modes = modes.select(appendage.mode_count, band, appendage.damping_ratio)
+    if appendage.orientation_in_joint != type(appendage.orientation_in_joint)():
+        modes = modes.rotated(appendage.C_JA)  # the builders and the reference take it in the joint frame
+    return modes

@@ -448,6 +448,9 @@ class AppendageSection(Section):
     mass_kg: float | None = Field(None, gt=0.0)
     inertia_kg_m2: list[list[float]] | list[float] | None = Field(None, description="about its centre of mass, in A")
     center_of_mass_A_m: Vector3 = [0.0, 0.0, 0.0]
+    orientation_in_joint: OrientationSection = Field(
+        OrientationSection(), description="the appendage's own axes (of its inertia, centre of mass or mode set) "
+                                          "relative to its joint frame; default: the same")
     # flexible: a mode-set file, or NASTRAN normal-modes results
     modes_file: str | None = Field(None, description="mode set (ggncs HDF5), relative to the scenario file")
     nastran_bdf: str | None = Field(None, description="NASTRAN input deck of a SOL 103 run")
@@ -458,8 +461,9 @@ class AppendageSection(Section):
     mode_count: int | None = Field(None, ge=1)
     modes_band_hz: Annotated[list[float], Field(min_length=2, max_length=2)] | None = None
     damping_ratio: float | list[float] | None = Field(None, description="one for all modes or one per mode")
-    output_grids: list[int] = Field(default_factory=list, description="grids whose elastic displacement and "
-                                                                      "velocity (in A) are output channels")
+    output_grids: list[int] = Field(default_factory=list, description="grids whose elastic displacement, "
+                                    "velocity and acceleration are output channels (in the joint frame's axes "
+                                    "when orientation_in_joint turns the appendage)")
 
     @model_validator(mode="after")
     def _complete(self) -> AppendageSection:
@@ -478,6 +482,23 @@ class AppendageSection(Section):
         if damping is not None and any(d < 0 for d in np.atleast_1d(damping)):
             raise PydanticCustomError("appendage", "damping ratios must not be negative")
         return self
+
+
+    @property
+    def C_JA(self) -> np.ndarray:
+        """Its own axes A to its joint frame J (the frame the joint turns)."""
+        return self.orientation_in_joint.matrix()
+
+    @property
+    def center_of_mass_J_m(self) -> np.ndarray:
+        """A rigid appendage's centre of mass from the joint point, in the joint frame."""
+        return self.C_JA @ np.asarray(self.center_of_mass_A_m, dtype=float)
+
+    @property
+    def inertia_J(self) -> np.ndarray:
+        """A rigid appendage's inertia about its centre of mass, in the joint frame."""
+        C = self.C_JA
+        return C @ inertia_matrix(self.inertia_kg_m2) @ C.T
 
 
 class VehicleDefinition(Section):
