@@ -21,6 +21,7 @@ import math
 import signal
 import threading
 import time
+import traceback
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -272,7 +273,12 @@ class Simulation:
                 continue
             state = self.body_state(sc)
             truth = make_truth(self.built, sc, ctx, state)
-            applied = sc.avionics.step(t, truth)
+            try:
+                applied = sc.avionics.step(t, truth)
+            except Exception as exc:  # a block (a user's GNC class, say) failed: stop, keep what was computed
+                where = traceback.extract_tb(exc.__traceback__)[-1]
+                raise SimulationError(f"at t = {t:.6g} s the avionics of {sc.name} failed: {type(exc).__name__}: "
+                                      f"{exc} ({where.filename}, line {where.lineno})") from None
             sc.actuator_load.set(mbs, state.C_IB @ applied.force_B, applied.torque_B)
             if sc.tree is not None:
                 self.push_tree_loads(sc)

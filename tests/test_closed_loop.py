@@ -340,3 +340,34 @@ def test_thrust_on_a_spacecraft_with_wheels_moves_its_centre_of_mass_at_f_over_m
     # the thruster pushes along a line through the centre of mass: no torque, the body keeps its attitude
     dv = np.linalg.norm(rec["sc/velocity_I"][-1] - rec["sc/velocity_I"][0])
     assert dv == pytest.approx(10.0 * 10.0 / total_mass, rel=1e-6)
+
+
+def test_a_user_gnc_that_raises_stops_the_run_and_keeps_the_results(tmp_path):
+    """A bug in a user's class during the run: the CLI says where (file and line), exits with the
+    simulation-failed status (no traceback), and the results file holds what was computed."""
+    import h5py
+    import tomli_w
+
+    (tmp_path / "broken.py").write_text(
+        "from ggncs_mb.avionics.ports import Commands\n\n\n"
+        "class Broken:\n"
+        "    def __init__(self, config):\n"
+        "        self.telemetry_channels = []\n\n"
+        "    def step(self, t, measurements):\n"
+        "        if t > 2.0:\n"
+        "            raise ZeroDivisionError('my bug')\n"
+        "        return Commands()\n\n"
+        "    def telemetry(self):\n"
+        "        return {}\n")
+    data = free_flyer(wheeled(PYRAMID), {"custom_class": "broken.py:Broken", "allow_user_code": True},
+                      duration=10.0, output=0.5)
+    path = tmp_path / "s.toml"
+    path.write_bytes(tomli_w.dumps(data).encode())
+    out = tmp_path / "out"
+    result = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(out), "--no-plots"],
+                            capture_output=True, text=True)
+    assert result.returncode not in (0, 2)
+    assert "Traceback" not in result.stderr
+    assert "ZeroDivisionError: my bug" in result.stderr and "broken.py, line 10" in result.stderr
+    with h5py.File(out / "test.h5") as results:
+        assert results["time"][-1] >= 2.0
