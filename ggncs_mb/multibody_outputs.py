@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .environment.perturbations import BodyState
+from .frames.rotation import cross3
 from .results import ChannelSpec
 
 FloatArray = NDArray[np.float64]
@@ -69,7 +70,7 @@ def tree_sample(mbs, sc, hub: BodyState) -> dict[str, FloatArray]:
     for body, (C_FL, omega, x, x_t) in zip(tree.links, states, strict=True):
         J_F = C_FL @ body.inertia_cm_L @ C_FL.T
         d = x - com
-        momentum += body.mass * np.cross(d, x_t - com_velocity) + J_F @ omega
+        momentum += body.mass * cross3(d, x_t - com_velocity) + J_F @ omega
         relative = x_t - com_velocity
         kinetic += 0.5 * body.mass * float(relative @ relative) + 0.5 * float(omega @ J_F @ omega)
         d_B = C_IB.T @ d
