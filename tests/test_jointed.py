@@ -6,10 +6,12 @@ Generalized-alpha is second-order accurate: the tests check the order of converg
 reference (halving the step divides the error by about 4), the size of the error at a 1 ms step,
 and the conservation of momentum and energy, each with the margin it states.
 
-Not explained yet: below 1 ms the errors stop shrinking, at about 2e-5 of the hub rate's range and
-1e-3 of the modal coordinates' (the joint angle agrees to 1e-7). Neither the Newton tolerance nor
-the solver's restarts at the output instants move that floor (measured); the fixed-joint build
-agrees with the same reference to 1e-6, so the difference lies with the moving joint.
+Below 1 ms the errors stop shrinking, at about 3e-5 of the hub rate's range and 1e-3 of the modal
+coordinates' (the joint angle agrees to 1e-7). That floor is exudyn's own: its runs at 1 ms and at
+0.5 ms differ from each other by as much (4e-5 and 1.3e-3, measured), while over the first 0.2 s
+both formulations agree to 1e-5 of the modal amplitude. Generalized-alpha with index-3 joint
+constraints (whose conditioning grows as 1/h^2) and Newton's tolerance stop it converging there;
+neither a tighter Newton tolerance nor fewer solver restarts moved the floor.
 """
 
 from __future__ import annotations
