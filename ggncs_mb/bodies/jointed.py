@@ -12,7 +12,10 @@ spacecraft is built the same way, as a rigid body. The joints need an implicit s
 Measured (this machine, exudyn 1.13.6, the seed 4.3 array on a hinge with a 100 N m/rad spring,
 torque-free, 20 s): rigid rotation holds the angular momentum to 2e-11 relative at a 10 ms step;
 with the hinge swinging, generalized-alpha (spectral radius 0.9) keeps it to 9e-7 at 10 ms and
-2e-7 at 5 ms (second order). The kinematic tree holds 1e-13 but takes rigid links only.
+2e-7 at 5 ms (second order). The kinematic tree holds 1e-13 but takes rigid links only. Against
+the G-frame reference the error falls at second order down to about 1 ms (hub rate 3e-5, modal
+coordinates 1e-3 of their ranges, joint angle 1e-7); below that generalized-alpha with index-3
+joints stops converging (tests/test_jointed.py).
 
 Central gravity acts on each appendage at its node (a rigid one's centre of mass, a flexible
 one's joint point) with its whole mass: for a flexible one the tidal difference across it is left
