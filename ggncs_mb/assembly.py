@@ -24,6 +24,7 @@ from .bodies.appendages import (
 )
 from .bodies.applied_loads import StepTorque
 from .bodies.central_gravity import CentralGravityItems, add_central_gravity
+from .bodies.gyrostat_wheels import GyrostatWheels, add_gyrostat_wheels, wheel_rigid_parts
 from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_held_load_on_tree
 from .bodies.joint_control import JointControl
 from .bodies.jointed import JointedAppendage, JointedDrives, add_jointed_appendage, gravity_marker
@@ -66,6 +67,7 @@ class BuiltSpacecraft:
     actuator_load: HeldLoad | None = None  # the avionics' force and torque, held between their updates
     propellant: PropellantTank | None = None
     jointed: list[JointedAppendage] = field(default_factory=list)  # appendages on moving joints (joints build)
+    gyrostat: GyrostatWheels | None = None  # wheels beside flexible appendages (node and joints builds)
 
     @property
     def total_mass(self) -> float:
@@ -209,6 +211,12 @@ def build(scenario: Scenario) -> BuiltSystem:
             name=instance.name)
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
         jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_I, v_I, C_IB, omega_B), base_dir)
+        gyrostat = None
+        if vehicle.wheels:
+            rigid += [add_rigid_appendage(mbs, body.node, name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
+                      for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, hub_com_G)]
+            gyrostat = add_gyrostat_wheels(mbs, body.body, body.node, planet_ground, vehicle, instance, omega_B,
+                                           min(0.1, scenario.simulation.output_step_s))
         total_mass = body.mass + sum(a.mass for a in rigid) + sum(a.modeset.total_mass for a in flexible)
         gravity_items = None
         if gravity is not None:
@@ -224,7 +232,8 @@ def build(scenario: Scenario) -> BuiltSystem:
         drives = JointedDrives(jointed) if any(a.section.state == "driven" for a in jointed) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
                                                 hub_com_G, gravity=gravity_items, actuator_load=actuator_load,
-                                                propellant=tank, jointed=jointed, joint_control=drives))
+                                                propellant=tank, jointed=jointed, joint_control=drives,
+                                                gyrostat=gyrostat))
 
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
@@ -261,7 +270,8 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
                             np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.RotationMatrix)).reshape(3, 3),
                             np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.AngularVelocityLocal)), sc.mass,
                             sc.inertia_B)
-            six = jointed_sample(mbs, sc, hub)["system_inertia_G"]
+            spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+            six = jointed_sample(mbs, sc, hub)["system_inertia_G"] + spin
         xx, yy, zz, xy, xz, yz = six
         return sc.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
@@ -269,7 +279,15 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
     flexible = [(fe.FlexiblePart(a.modeset.grid_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
                  np.zeros(a.modeset.n_modes)) for a in sc.flexible_appendages]
     mass, _, inertia = fe.mass_properties(rigid, flexible)
-    return mass, inertia
+    return mass, inertia + _spin_inertia(sc)
+
+
+def _spin_inertia(sc: BuiltSpacecraft) -> np.ndarray:
+    """The gyrostat wheels' spin inertia J_s a a^T, which their rigid parts leave out."""
+    if sc.gyrostat is None:
+        return np.zeros((3, 3))
+    g = sc.gyrostat
+    return np.einsum("k,ki,kj->ij", g.spin_inertia, g.axes_B, g.axes_B)
 
 
 def onboard_sun(epoch: Epoch, planet: Planet):

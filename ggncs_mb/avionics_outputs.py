@@ -54,6 +54,8 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
     if sc.tree is not None:
         _, q_t = sc.tree.coordinates(built.mbs)
         speeds = {j.name: float(q_t[j.coordinate]) for j in sc.tree.joints if j.kind == "wheel"}
+    elif sc.gyrostat is not None:
+        speeds = dict(zip(sc.gyrostat.names, sc.gyrostat.speeds(built.mbs, ctx.t).tolist(), strict=True))
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
                  state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
                  built.planet.equatorial_radius, speeds, sc.total_mass)

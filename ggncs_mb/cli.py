@@ -116,6 +116,8 @@ def describe(scenario) -> str:
         elif vehicle.build_kind == "joints":
             lines.append("    built with revolute joints (maximal coordinates, generalized-alpha): a flexible "
                          "appendage on a moving joint")
+        if vehicle.wheels and not vehicle.is_tree:
+            lines.append("    wheels as a gyrostat on the central body (beside flexible appendages)")
         for appendage in vehicle.appendages:
             joint = appendage.joint
             how = "fixed" if joint.type == "fixed" else f"revolute, {joint.state} at {joint.angle_deg:g} deg"

@@ -131,9 +131,39 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         kinetic += 0.5 * float(w @ J_I @ w)
         inertia_I += J_I
     inertia_B = C_IB.T @ inertia_I @ C_IB
+    if sc.gyrostat is not None:  # the wheels' spin: momentum h and energy H^2 / (2 J_s)
+        t = mbs.systemData.GetTime()
+        momentum += C_IB @ sc.gyrostat.momentum_B(t)
+        kinetic += 0.5 * float(np.sum(sc.gyrostat.momenta(t) ** 2 / sc.gyrostat.spin_inertia))
     out.update({"angular_momentum_I": momentum, "kinetic_energy": np.array([kinetic]),
                 "elastic_energy": np.array([elastic]), "kinetic_energy_elastic": np.array([elastic_kinetic]),
                 "joint_spring_energy": np.array([spring]),
                 "system_com_G": sc.com_G + C_IB.T @ (com - hub.r_I),
                 "system_inertia_G": inertia_B[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]})
+    return out
+
+
+def gyrostat_channels(sc) -> list[ChannelSpec]:
+    """Wheel channels of a gyrostat spacecraft (and its angular momentum, where no other build adds it)."""
+    specs = [] if sc.jointed else [ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the "
+                                               "whole spacecraft, wheels included, about its centre of mass")]
+    for name in sc.gyrostat.names:
+        specs += [ChannelSpec(f"wheel_speed_{name}", 1, "rad/s", "", "rotor speed relative to the body"),
+                  ChannelSpec(f"wheel_torque_{name}", 1, "N m", "", "motor and friction torque on the rotor, held"),
+                  ChannelSpec(f"wheel_momentum_{name}", 1, "N m s", "", "rotor's absolute angular momentum along "
+                              "its axis")]
+    return specs
+
+
+def gyrostat_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatArray]:
+    wheels = sc.gyrostat
+    t = mbs.systemData.GetTime()
+    speeds, momenta, torques = wheels.speeds(mbs, t), wheels.momenta(t), wheels.torques()
+    out: dict[str, FloatArray] = {}
+    if not sc.jointed:
+        out["angular_momentum_I"] = jointed_sample(mbs, sc, hub)["angular_momentum_I"]
+    for k, name in enumerate(wheels.names):
+        out[f"wheel_speed_{name}"] = np.array([speeds[k]])
+        out[f"wheel_torque_{name}"] = np.array([torques[k]])
+        out[f"wheel_momentum_{name}"] = np.array([momenta[k]])
     return out

@@ -36,7 +36,7 @@ from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
 from .frames.quaternion import matrix_to_quat
-from .jointed_outputs import jointed_channels, jointed_sample
+from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
 from .multibody_outputs import tree_channels, tree_sample
 from .results import ChannelSpec, MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
@@ -187,7 +187,8 @@ class Simulation:
         self.built = built
         self.sim = built.scenario.simulation
         self.held = [(sc, load) for sc in built.spacecraft for load in sc.held_loads]
-        self.controls = [sc.joint_control for sc in built.spacecraft if sc.joint_control is not None]
+        self.controls = [control for sc in built.spacecraft for control in (sc.joint_control, sc.gyrostat)
+                         if control is not None]
         self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
         self.times, self.is_output, self.due = schedule(
             self.sim.duration_s, self.sim.output_step_s,
@@ -208,6 +209,8 @@ class Simulation:
                 specs.append(ChannelSpec(f"torque_{name}_B", 3, "N m", "B", f"{name} torque, held between updates"))
             if sc.jointed:
                 specs += jointed_channels(sc)
+            if sc.gyrostat is not None:
+                specs += gyrostat_channels(sc)
             for app in ([] if sc.jointed else sc.flexible_appendages):
                 m = app.modeset.n_modes
                 specs.append(ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"))
@@ -284,6 +287,8 @@ class Simulation:
                 self.push_tree_loads(sc)
                 if applied.wheel_torques:
                     sc.joint_control.set_avionics_torques(mbs, t, applied.wheel_torques)
+            elif sc.gyrostat is not None and applied.wheel_torques:
+                sc.gyrostat.set_avionics_torques(mbs, t, applied.wheel_torques)
             if sc.propellant is not None:
                 left = sum(thrusters.propellant_mass for thrusters in sc.avionics.thrusters)
                 mass, inertia = sc.propellant.mass_properties(left)
@@ -321,6 +326,9 @@ class Simulation:
                 out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
             elif sc.rigid_appendages or sc.flexible_appendages:
                 out.update(self.energy_sample(sc, state))
+            if sc.gyrostat is not None:
+                out.update({(sc.name, key): value for key, value in
+                            gyrostat_sample(self.built.mbs, sc, state).items()})
             if sc.tree is not None:
                 out.update({(sc.name, key): value for key, value in tree_sample(self.built.mbs, sc, state).items()})
             if sc.avionics is not None:
@@ -349,6 +357,9 @@ class Simulation:
             p_damping += fe.damping_power(part, eta_dot)
         p_external = sum(float(load.torque_B @ omega_B) + float(load.force_I @ state.v_I) for load in sc.held_loads)
         kinetic, kinetic_rigid, kinetic_elastic = fe.kinetic_energy_parts(v_B, omega_B, rigid, flexible)
+        if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
+            spin = 0.5 * float(np.sum(sc.gyrostat.momenta(mbs.systemData.GetTime()) ** 2 / sc.gyrostat.spin_inertia))
+            kinetic, kinetic_rigid = kinetic + spin, kinetic_rigid + spin
         out = {"kinetic_energy": kinetic, "kinetic_energy_rigid": kinetic_rigid,
                "kinetic_energy_elastic": kinetic_elastic,
                "elastic_energy": elastic,

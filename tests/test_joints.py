@@ -196,9 +196,9 @@ def test_bad_joint_and_wheel_input_is_named():
             scenario_from_dict(data)
         return str(info.value)
 
-    flexible = {"name": "wing", "type": "flexible", "modes_file": "x.h5"}
-    assert "flexible appendages (wing) cannot yet be combined" in error({"body": HUB, "wheels": [WHEEL],
-                                                                        "appendages": [flexible]})
+    flexible = {"name": "wing", "type": "flexible", "modes_file": "x.h5",
+                "joint": {"type": "revolute", "state": "free"}}
+    assert "must be generalized_alpha" in error({"body": HUB, "appendages": [flexible]})
     assert "explicit one" in error(hinged_panels(), solver="generalized_alpha")
     assert "spin inertia at most twice" in error({"body": HUB, "wheels": [{**WHEEL, "spin_inertia_kg_m2": 0.07}]})
     assert "[drive] table goes with" in error({"body": HUB, "appendages": [

@@ -540,23 +540,17 @@ class VehicleDefinition(Section):
         if len(torque_users) > 1:
             raise PydanticCustomError("avionics", "more than one actuator follows the torque command: {names}",
                                       {"names": ", ".join(torque_users)})
-        if self.wheels:
-            flexible = [a.name for a in self.appendages if a.type == "flexible"]
-            if flexible:
-                raise PydanticCustomError(
-                    "appendage", "flexible appendages ({names}) cannot yet be combined with wheels: wheels are built "
-                    "in an exudyn kinematic tree, and flexible (FFRF) bodies attach to rigid-body nodes only",
-                    {"names": ", ".join(flexible)})
         return self
 
     @property
     def build_kind(self) -> str:
         """How exudyn holds it: 'node' (fixed and locked appendages share the central body's node),
-        'tree' (moving joints or wheels, all rigid: one kinematic tree, minimal coordinates) or
-        'joints' (a flexible appendage and a moving joint: bodies on revolute joints, maximal
-        coordinates, generalized-alpha)."""
+        'tree' (moving joints or wheels, all appendages rigid: one kinematic tree, minimal
+        coordinates) or 'joints' (a flexible appendage and a moving joint: bodies on revolute joints,
+        maximal coordinates, generalized-alpha). Wheels beside a flexible appendage make the central
+        body a gyrostat (node and joints builds)."""
         moving = any(a.joint.moves for a in self.appendages)
-        if self.wheels or (moving and not any(a.type == "flexible" for a in self.appendages)):
+        if (self.wheels or moving) and not any(a.type == "flexible" for a in self.appendages):
             return "tree"
         return "joints" if moving else "node"
 
