@@ -236,6 +236,13 @@ def test_bad_block_parameters_are_scenario_errors_with_the_field_path(tmp_path):
     magnetometer = {**vehicle, "sensors": [*IDEAL_SENSORS, {"type": "magnetometer", "name": "mag", "rate_hz": 1.0}]}
     assert "vehicles.v.sensors[2]: a magnetometer needs environment.magnetic_field" in errors_of(
         free_flyer(magnetometer, slew_gnc()))
+    from ggncs_mb.scenario.loader import avionics_problems
+
+    delayed = {"body": HUB, "actuators": [{"type": "thrusters", "name": "rcs", "rate_hz": 1.0, "thrust_N": 1.0,
+                                           "specific_impulse_s": 200.0, "delay_s": 0.1,
+                                           "thrusters": [{"position_G_m": [0, 0, 0], "direction_G": [1, 0, 0]}]}]}
+    assert any("actuators.rcs.delay_s: thrusters take their command" in problem
+               for problem in avionics_problems(scenario_from_dict(free_flyer(delayed))))
     no_opt_in = {"custom_class": "x.py:Y", "parameters": {}}
     assert "allow_user_code = true" in errors_of(free_flyer(vehicle, no_opt_in))
 

@@ -127,6 +127,9 @@ def make_actuator(section: Any, vehicle: VehicleDefinition, com_G: np.ndarray, r
         except ValueError as exc:
             raise AvionicsBuildError(f"actuators.{section.name}.wheels: {exc}") from None
     if kind == "thrusters":
+        if section.delay_s > 0.0:
+            raise AvionicsBuildError(f"actuators.{section.name}.delay_s: thrusters take their command at each PWM "
+                                     "period's start; a further delay is not modelled (give the GNC's delay_s)")
         thrusters = [ThrusterSpec(np.asarray(t.position_G_m, dtype=float) - com_G,
                                   np.asarray(t.direction_G, dtype=float) / np.linalg.norm(t.direction_G))
                      for t in section.thrusters]
