@@ -135,3 +135,12 @@ def test_the_check_names_the_gyrostat(kind):
                                                            "position_G_m": [0.0, 1.0, 0.0]}
         data["simulation"] = {"duration_s": 1.0, "solver": "generalized_alpha", "step_s": 0.01, "output_step_s": 0.1}
     assert "wheels as a gyrostat" in describe(scenario_from_dict(data))
+
+
+def test_validate_says_it_does_not_cover_the_gyrostat_yet():
+    from validation.compare import compare
+
+    scenario = scenario_from_dict(flexible_with_wheels([WHEEL], duration=1.0))
+    scenario.spacecraft[0].attitude.omega_B_deg_s = [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="does not yet cover wheels beside flexible appendages"):
+        compare(scenario)

@@ -133,7 +133,11 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     if (instance.attitude.frame != "inertial" or any(x != 0.0 for x in instance.attitude.q_IB_si[1:])
             or any(instance.attitude.omega_B_deg_s)):
         raise ValueError("validate starts both formulations at rest in the identity attitude")
-    if scenario.vehicle_of(instance).build_kind == "joints":
+    vehicle = scenario.vehicle_of(instance)
+    if vehicle.wheels and not vehicle.is_tree:
+        raise ValueError("validate does not yet cover wheels beside flexible appendages (the central body as a "
+                         "gyrostat); tests/test_gyrostat.py compares that build with the reference")
+    if vehicle.build_kind == "joints":
         raise ValueError("validate does not yet cover a flexible appendage on a moving joint (built with revolute "
                          "joints, generalized-alpha); tests/test_jointed.py compares that build with the reference")
     scenario = scenario.model_copy(deep=True)
