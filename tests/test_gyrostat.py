@@ -8,6 +8,7 @@ internal) with the issue's 1e-9; the wheel's configured limits.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ def flexible_with_wheels(wheels, loads=(), duration=20.0, gnc=None, sensors=(), 
         instance["gnc"] = gnc
     return scenario_dict(
         environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
-        vehicles={"v": {"body": HUB, "appendages": [WING], "wheels": list(wheels), "sensors": list(sensors),
+        vehicles={"v": {"body": HUB, "appendages": [copy.deepcopy(WING)], "wheels": list(wheels), "sensors": list(sensors),
                         "actuators": list(actuators)}},
         spacecraft=[instance],
         simulation={"duration_s": duration, "solver": "dopri5", "relative_tolerance": 1e-12,
