@@ -35,8 +35,8 @@ def flexible_with_wheels(wheels, loads=(), duration=20.0, gnc=None, sensors=(), 
         instance["gnc"] = gnc
     return scenario_dict(
         environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
-        vehicles={"v": {"body": HUB, "appendages": [copy.deepcopy(WING)], "wheels": list(wheels), "sensors": list(sensors),
-                        "actuators": list(actuators)}},
+        vehicles={"v": {"body": HUB, "appendages": [copy.deepcopy(WING)], "wheels": list(wheels),
+                        "sensors": list(sensors), "actuators": list(actuators)}},
         spacecraft=[instance],
         simulation={"duration_s": duration, "solver": "dopri5", "relative_tolerance": 1e-12,
                     "absolute_tolerance": 1e-12, "output_step_s": 0.05})
