@@ -43,16 +43,20 @@ def jointed_channels(sc) -> list[ChannelSpec]:
                   ChannelSpec(f"joint_torque_{app.name}", 1, "N m", "",
                               "spring, damper or drive torque on the appendage about the joint axis")]
     for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
-        m = app.modeset.n_modes
-        specs.append(ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"))
-        specs.append(ChannelSpec(f"modal_rate_{app.name}", m, "1/s", app.name, "modal coordinate rates"))
-        for grid in app.output_grids:
-            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_u_A", 3, "m", app.name,
-                                     f"elastic displacement of grid {grid}"))
-            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
-                                     f"elastic velocity of grid {grid}"))
-            specs.append(ChannelSpec(f"grid_{app.name}_{grid}_a_A", 3, "m/s^2", app.name,
-                                     f"elastic acceleration of grid {grid}"))
+        specs += flexible_appendage_channels(app)
+    return specs
+
+
+def flexible_appendage_channels(app) -> list[ChannelSpec]:
+    """Modal coordinates and rates of a flexible appendage, and its chosen grids' elastic motion."""
+    m = app.modeset.n_modes
+    specs = [ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"),
+             ChannelSpec(f"modal_rate_{app.name}", m, "1/s", app.name, "modal coordinate rates")]
+    for grid in app.output_grids:
+        specs += [ChannelSpec(f"grid_{app.name}_{grid}_u_A", 3, "m", app.name, f"elastic displacement of grid {grid}"),
+                  ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name, f"elastic velocity of grid {grid}"),
+                  ChannelSpec(f"grid_{app.name}_{grid}_a_A", 3, "m/s^2", app.name,
+                              f"elastic acceleration of grid {grid}")]
     return specs
 
 

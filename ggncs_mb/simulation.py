@@ -36,7 +36,13 @@ from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
 from .frames.quaternion import matrix_to_quat
-from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
+from .jointed_outputs import (
+    flexible_appendage_channels,
+    gyrostat_channels,
+    gyrostat_sample,
+    jointed_channels,
+    jointed_sample,
+)
 from .multibody_outputs import tree_channels, tree_sample
 from .results import ChannelSpec, MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
@@ -212,16 +218,7 @@ class Simulation:
             if sc.gyrostat is not None:
                 specs += gyrostat_channels(sc)
             for app in ([] if sc.jointed else sc.flexible_appendages):
-                m = app.modeset.n_modes
-                specs.append(ChannelSpec(f"modal_{app.name}", m, "-", app.name, "modal coordinates"))
-                specs.append(ChannelSpec(f"modal_rate_{app.name}", m, "1/s", app.name, "modal coordinate rates"))
-                for grid in app.output_grids:
-                    specs.append(ChannelSpec(f"grid_{app.name}_{grid}_u_A", 3, "m", app.name,
-                                             f"elastic displacement of grid {grid}"))
-                    specs.append(ChannelSpec(f"grid_{app.name}_{grid}_v_A", 3, "m/s", app.name,
-                                             f"elastic velocity of grid {grid}"))
-                    specs.append(ChannelSpec(f"grid_{app.name}_{grid}_a_A", 3, "m/s^2", app.name,
-                                             f"elastic acceleration of grid {grid}"))
+                specs += flexible_appendage_channels(app)
             if (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
                 specs += [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
             if sc.tree is not None:

@@ -141,6 +141,12 @@ def pyramid_axes(count: int, cant_deg: float) -> FloatArray:
                             np.full(count, math.sin(cant))])
 
 
+def torque_distribution(axes_B: FloatArray) -> FloatArray:
+    """(N, 3) matrix taking a body torque T_B to the minimum-norm motor torques tau on N wheels with
+    spin axes as the columns of ``axes_B``: -axes_B tau = T_B (a motor torque's reaction on the body)."""
+    return -np.linalg.pinv(axes_B)
+
+
 @dataclass
 class ReactionWheelAssembly:
     """Reaction wheels (three orthogonal, a pyramid, any set that spans 3 axes) and their drive
@@ -163,7 +169,7 @@ class ReactionWheelAssembly:
         axes = self.axes_B
         if np.linalg.matrix_rank(axes, tol=1e-6) < 3:
             raise ValueError(f"the wheel axes of {self.name} do not span three axes: it cannot give any torque")
-        self._distribution = -np.linalg.pinv(axes)
+        self._distribution = torque_distribution(axes)
 
     @property
     def axes_B(self) -> FloatArray:

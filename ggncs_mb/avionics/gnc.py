@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from ..frames.quaternion import quat_error_angle, quat_multiply, quat_normalize
 from ..frames.rotation import cross3
-from .actuators import WheelSpec
+from .actuators import WheelSpec, torque_distribution
 from .control import MomentumDumping, PidController, attitude_error
 from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, rotation_matrix
 from .mission import MissionManager
@@ -332,8 +332,7 @@ class LibraryGnc:
     def _distribute(self, torque_B: FloatArray) -> dict[str, float] | None:
         out: dict[str, float] = {}
         for wheels in self.config.wheel_assemblies.values():
-            axes = np.column_stack([w.axis_B for w in wheels])
-            tau = -np.linalg.pinv(axes) @ torque_B
+            tau = torque_distribution(np.column_stack([w.axis_B for w in wheels])) @ torque_B
             out.update({w.name: float(v) for w, v in zip(wheels, tau, strict=True)})
         return out or None
 

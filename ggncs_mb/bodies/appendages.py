@@ -110,25 +110,24 @@ def _matrix_container(matrix: np.ndarray) -> exu.MatrixContainer:
     return container
 
 
-def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: ModeSet, r_BJ: np.ndarray,
-                           C_BA: np.ndarray, node_type: exu.NodeType,
-                           output_grids: tuple[int, ...] = ()) -> FlexibleAppendageItems:
-    """A flexible appendage whose floating frame is the central body's node (fixed or locked joint)."""
-    positions_B = np.asarray(r_BJ) + modeset.positions_A @ C_BA.T
-    shapes_B = modeset.shapes[:, :, :3] @ C_BA.T  # (m, N, 3)
-    basis = shapes_B.reshape(modeset.n_modes, -1).T  # (3N, m)
-    cms = ObjectFFRFreducedOrderInterface(_ModeSetAsFEM(positions_B, basis, modeset.grid_masses),
+def add_ffrf_body(mbs: exu.MainSystem, name: str, frame_node: int, modeset: ModeSet, positions: np.ndarray,
+                  shapes: np.ndarray, node_type: exu.NodeType):
+    """An ``ObjectFFRFreducedOrder`` on the rigid-body node ``frame_node`` with a modal node of its own,
+    from the mode set's grid ``positions`` (N, 3) and translational ``shapes`` (m, N, 3) in that
+    node's frame. Returns (body, modal node, exudyn's modal-invariant interface, modal stiffness,
+    modal damping)."""
+    basis = shapes.reshape(modeset.n_modes, -1).T  # (3N, m)
+    cms = ObjectFFRFreducedOrderInterface(_ModeSetAsFEM(positions, basis, modeset.grid_masses),
                                           rigidBodyNodeType=node_type, roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
-    mass_matrix = np.asarray(cms.massMatrixReduced, dtype=float)
     stiffness = modeset.omega**2 * modeset.generalized_masses
     damping = 2.0 * modeset.damping_ratios * modeset.omega * modeset.generalized_masses
-    modal_node = mbs.AddNode(NodeGenericODE2(name=f"{name}_modes", numberOfODE2Coordinates=modeset.n_modes,
-                                             referenceCoordinates=[0.0] * modeset.n_modes,
-                                             initialCoordinates=[0.0] * modeset.n_modes,
-                                             initialCoordinates_t=[0.0] * modeset.n_modes))
+    n = modeset.n_modes
+    modal_node = mbs.AddNode(NodeGenericODE2(name=f"{name}_modes", numberOfODE2Coordinates=n,
+                                             referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n,
+                                             initialCoordinates_t=[0.0] * n))
     body = mbs.AddObject(ObjectFFRFreducedOrder(
-        name=name, nodeNumbers=[node, modal_node],
-        massMatrixReduced=_matrix_container(mass_matrix),
+        name=name, nodeNumbers=[frame_node, modal_node],
+        massMatrixReduced=_matrix_container(np.asarray(cms.massMatrixReduced, dtype=float)),
         stiffnessMatrixReduced=_matrix_container(np.diag(stiffness)),
         dampingMatrixReduced=_matrix_container(np.diag(damping)) if np.any(damping) else [],
         modeBasis=cms.modeBasis, referencePositions=cms.xRef,
@@ -137,5 +136,17 @@ def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: M
         mPhitTPsi=cms.mPhitTPsi, mPhitTPsiTilde=cms.mPhitTPsiTilde,
         mXRefTildePsi=cms.mXRefTildePsi, mXRefTildePsiTilde=cms.mXRefTildePsiTilde,
         computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+    return int(body), int(modal_node), cms, stiffness, damping
+
+
+def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: ModeSet, r_BJ: np.ndarray,
+                           C_BA: np.ndarray, node_type: exu.NodeType,
+                           output_grids: tuple[int, ...] = ()) -> FlexibleAppendageItems:
+    """A flexible appendage whose floating frame is the central body's node (fixed or locked joint)."""
+    positions_B = np.asarray(r_BJ) + modeset.positions_A @ C_BA.T
+    shapes_B = modeset.shapes[:, :, :3] @ C_BA.T  # (m, N, 3)
+    body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, positions_B, shapes_B,
+                                                              node_type)
+    mass_matrix = np.asarray(cms.massMatrixReduced, dtype=float)
     return FlexibleAppendageItems(name, int(body), int(modal_node), modeset, positions_B, shapes_B, stiffness,
                                   damping, mass_matrix, tuple(output_grids))

@@ -28,26 +28,24 @@ from dataclasses import dataclass
 
 import exudyn as exu
 import numpy as np
-from exudyn.FEM import ObjectFFRFreducedOrderInterface
 from exudyn.utilities import (
+    AngularVelocity2EulerParameters_t,
     MarkerBodyRigid,
     MarkerNodePosition,
     MarkerNodeRigid,
     NodeGenericData,
-    NodeGenericODE2,
     NodeRigidBodyEP,
     ObjectConnectorTorsionalSpringDamper,
-    ObjectFFRFreducedOrder,
     ObjectJointRevoluteZ,
     RigidBodyInertia,
     RotationMatrix2EulerParameters,
-    VObjectFFRFreducedOrder,
 )
 
 from ..flexible.modeset import ModeSet
 from ..frames.rotation import cross3
-from ..scenario.schema import DriveSection, JointSection
-from .appendages import _matrix_container, _ModeSetAsFEM, joint_rotation
+from ..scenario.schema import JointSection
+from .appendages import add_ffrf_body, joint_rotation
+from .kinematic_tree import drive_reference
 
 _ovt = exu.OutputVariableType
 
@@ -127,35 +125,12 @@ def add_jointed_appendage(mbs: exu.MainSystem, hub_body: int, name: str, section
         marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
         total_mass, node_com_A = float(mass), np.zeros(3)
     else:
-        positions_A = modeset.positions_A
-        shapes_A = modeset.shapes[:, :, :3]
-        cms = ObjectFFRFreducedOrderInterface(
-            _ModeSetAsFEM(positions_A, shapes_A.reshape(modeset.n_modes, -1).T, modeset.grid_masses),
-            rigidBodyNodeType=node_type, roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
         ep = RotationMatrix2EulerParameters(C_IA)
-        # Euler-parameter rates of the angular velocity omega_I: ep_t = 1/2 G^T omega_I (G of ep)
-        e0, e1, e2, e3 = ep
-        G = np.array([[-e1, e0, -e3, e2], [-e2, e3, e0, -e1], [-e3, -e2, e1, e0]])
-        ep_t = 0.5 * G.T @ omega_I
+        ep_t = AngularVelocity2EulerParameters_t(omega_I, ep)  # omega_I in global axes
         node = int(mbs.AddNode(NodeRigidBodyEP(name=f"{name}_frame", referenceCoordinates=[*p_J, *ep],
                                                initialVelocities=[*v_J, *ep_t])))
-        n = modeset.n_modes
-        modal_node = int(mbs.AddNode(NodeGenericODE2(name=f"{name}_modes", numberOfODE2Coordinates=n,
-                                                     referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n,
-                                                     initialCoordinates_t=[0.0] * n)))
-        stiffness = modeset.omega**2 * modeset.generalized_masses
-        damping = 2.0 * modeset.damping_ratios * modeset.omega * modeset.generalized_masses
-        body = int(mbs.AddObject(ObjectFFRFreducedOrder(
-            name=name, nodeNumbers=[node, modal_node],
-            massMatrixReduced=_matrix_container(np.asarray(cms.massMatrixReduced, dtype=float)),
-            stiffnessMatrixReduced=_matrix_container(np.diag(stiffness)),
-            dampingMatrixReduced=_matrix_container(np.diag(damping)) if np.any(damping) else [],
-            modeBasis=cms.modeBasis, referencePositions=cms.xRef,
-            mass=cms.totalMass, inertia=cms.inertiaLocal, centerOfMass=cms.chiU,
-            mPsiTildePsi=cms.mPsiTildePsi, mPsiTildePsiTilde=cms.mPsiTildePsiTilde,
-            mPhitTPsi=cms.mPhitTPsi, mPhitTPsiTilde=cms.mPhitTPsiTilde,
-            mXRefTildePsi=cms.mXRefTildePsi, mXRefTildePsiTilde=cms.mXRefTildePsiTilde,
-            computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False))))
+        body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, modeset.positions_A,
+                                                                  modeset.shapes[:, :, :3], node_type)
         at_joint = marker = mbs.AddMarker(MarkerNodeRigid(nodeNumber=node))
         total_mass, node_com_A = float(modeset.total_mass), np.asarray(cms.chiU, dtype=float)
         inertia_A = np.zeros((3, 3))
@@ -183,14 +158,6 @@ def _spring_parameters(section: JointSection) -> tuple[float, float, float]:
 def gravity_marker(mbs: exu.MainSystem, appendage: JointedAppendage) -> int:
     """Where the central gravity pulls an appendage: its node's origin (see the module's note)."""
     return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
-
-
-def drive_reference(drive: DriveSection, initial_angle: float, t: float) -> tuple[float, float]:
-    """(angle rad, rate rad/s) a drive commands at t (the kinematic tree's TreeJoint.reference)."""
-    from .kinematic_tree import TreeJoint
-
-    joint = TreeJoint("", 0, "driven", initial_angle=initial_angle, drive=drive)
-    return joint.reference(t)
 
 
 @dataclass
