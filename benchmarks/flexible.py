@@ -2,8 +2,10 @@
 
 scenarios/flexible_satellite.toml: a 1500 kg hub with two 9-mode flexible solar arrays (273 grids
 each) on locked joints, 1 N m about G z from t = 1 s, 20 s, no environment. Runs it with the
-scenario's own settings and with cheaper ones, and prints for each the rate and the error of the
-energy balance |Delta E - W| / W (W the work of the torque and of the modal damping).
+scenario's own settings and with cheaper ones, and prints for each the rate (the fastest of three
+runs, outputs recorded in memory) and the error of the energy balance |Delta E - W| / W (W the work
+of the torque and of the modal damping, integrated from the output samples: with outputs 250 ms
+apart that integration, not the run, sets the error).
 
 The Basilisk hinged-panel case is benchmarks/hinged_panels.py.
 
@@ -24,6 +26,7 @@ from ggncs_mb.scenario.schema import SimulationSection
 from ggncs_mb.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
+REPEATS = 3
 
 VARIANTS = {
     "scenario (dopri5 1e-12, out 10 ms)": {},
@@ -40,11 +43,13 @@ def main() -> None:
     for label, changes in VARIANTS.items():
         scenario = base.model_copy(deep=True)
         scenario.simulation = SimulationSection(**{**base.simulation.model_dump(), **changes})
-        built = build(scenario)
-        rec = MemoryRecorder()
-        start = time.perf_counter()
-        Simulation(built).run(rec, progress=False)
-        wall = time.perf_counter() - start
+        wall = float("inf")
+        for _ in range(REPEATS):  # the fastest of a few runs: the others measured the machine's other work
+            built = build(scenario)
+            rec = MemoryRecorder()
+            start = time.perf_counter()
+            Simulation(built).run(rec, progress=False)
+            wall = min(wall, time.perf_counter() - start)
         name = scenario.spacecraft[0].name
         energy = rec[f"{name}/kinetic_energy"][:, 0] + rec[f"{name}/elastic_energy"][:, 0]
         work = simpson(rec[f"{name}/power_external"][:, 0] + rec[f"{name}/power_damping"][:, 0], x=rec.t)

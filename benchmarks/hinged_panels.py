@@ -2,7 +2,8 @@
 
 scenarios/hinged_panels.toml: a 1000 kg hub, two 50 kg panels on 100 N m/rad hinges along body z,
 7000 km circular orbit, 1 N m about z from 1 s, 600 s. Prints, for RK4 steps of 10 and 50 ms:
-simulated seconds per wall second of the torque run (output every 1 s, and once at the end), and
+simulated seconds per wall second of the torque run (output every 1 s, and once at the end; the
+fastest of three runs, for Basilisk too), and
 of a torque-free run with the panels started at 5 deg and the hub at (0.01, -0.01, 0.005) rad/s,
 the relative change over 600 s of the angular momentum about the centre of mass and of the
 rotational energy (kinetic about the centre of mass plus the hinge springs).
@@ -35,6 +36,7 @@ from ggncs_mb.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
+REPEATS = 3  # each tool's fastest of three runs is compared
 
 
 OMEGA0 = (0.01, -0.01, 0.005)  # rad/s, the torque-free runs' initial body rate
@@ -51,11 +53,13 @@ def run_ours(step: float, output: float, torque: bool, theta0_deg: float = 0.0,
     instance.attitude.omega_B_deg_s = np.degrees(omega0).tolist()
     if not torque:
         instance.loads = []
-    built = build(scenario)
-    rec = MemoryRecorder()
-    start = time.perf_counter()
-    Simulation(built).run(rec, progress=False)
-    wall = time.perf_counter() - start
+    wall = float("inf")
+    for _ in range(REPEATS):  # the fastest of a few runs: the others measured the machine's other work
+        built = build(scenario)
+        rec = MemoryRecorder()
+        start = time.perf_counter()
+        Simulation(built).run(rec, progress=False)
+        wall = min(wall, time.perf_counter() - start)
     h = rec["sc/angular_momentum_I"]
     energy = rec["sc/kinetic_energy_about_com"][:, 0] + rec["sc/joint_spring_energy"][:, 0]
     return {"wall_s": wall, "sim_per_wall": scenario.simulation.duration_s / wall, "rec": rec,
@@ -67,8 +71,9 @@ def run_basilisk(python: str, dt: float, torque: bool, theta0_deg: float = 0.0,
                  omega0: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> dict:
     command = [python, str(HERE / "basilisk_hinged.py"), "--dt", str(dt), "--duration", "600",
                "--theta0-deg", str(theta0_deg), "--omega0", *map(str, omega0)] + ([] if torque else ["--torque-free"])
-    done = subprocess.run(command, capture_output=True, text=True, check=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    runs = [json.loads(subprocess.run(command, capture_output=True, text=True, check=True).stdout.strip()
+                       .splitlines()[-1]) for _ in range(REPEATS)]
+    return max(runs, key=lambda run: run["sim_per_wall"])
 
 
 def main() -> None:

@@ -254,7 +254,7 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
     """Mass (kg) and inertia about the system's centre of mass (kg m^2, B) of the spacecraft as
     built: what its flight software is told (undeformed appendages, joints at their initial angles)."""
     from .environment.perturbations import BodyState
-    from .multibody_outputs import tree_sample
+    from .multibody_outputs import TreeOutputs
     from .post import flexible_energy as fe
 
     if sc.tree is not None or sc.jointed:
@@ -262,7 +262,8 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
 
         if sc.tree is not None:
             hub = BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
-            six = tree_sample(mbs, sc, hub)["system_inertia_G"]
+            outputs = TreeOutputs(sc)
+            six = outputs.derive([outputs.capture(mbs, hub)])["system_inertia_G"][0]
         else:
             ovt = exu.OutputVariableType
             hub = BodyState(np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.Position)),
@@ -277,9 +278,9 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
     rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
     rigid += [fe.RigidPart(a.mass, a.com_B, a.inertia_cm_B) for a in sc.rigid_appendages]
     flexible = [(fe.FlexiblePart(a.modeset.grid_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
-                 np.zeros(a.modeset.n_modes)) for a in sc.flexible_appendages]
+                 np.zeros((1, a.modeset.n_modes))) for a in sc.flexible_appendages]
     mass, _, inertia = fe.mass_properties(rigid, flexible)
-    return mass, inertia + _spin_inertia(sc)
+    return mass, inertia[0] + _spin_inertia(sc)
 
 
 def _spin_inertia(sc: BuiltSpacecraft) -> np.ndarray:

@@ -17,8 +17,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK
+from .bodies.tree_kinematics import link_frames, point_states
 from .environment.perturbations import BodyState
-from .frames.rotation import cross3
+from .frames.rotation import cross
 from .results import ChannelSpec
 
 FloatArray = NDArray[np.float64]
@@ -52,56 +54,85 @@ def tree_channels(tree) -> list[ChannelSpec]:
     return specs
 
 
-def tree_sample(mbs, sc, hub: BodyState) -> dict[str, FloatArray]:
-    """The tree channels of one spacecraft now (``sc``: the built spacecraft, ``hub``: its central body)."""
-    tree = sc.tree
-    r_C, v_C = tree.com_state(mbs)
-    states = tree.link_states(mbs)
-    q, q_t = tree.coordinates(mbs)
-    masses = np.array([body.mass for body in tree.links])
-    positions = np.array([s[2] for s in states])
-    velocities = np.array([s[3] for s in states])
-    com = masses @ positions / tree.total_mass
-    com_velocity = masses @ velocities / tree.total_mass
-    momentum = np.zeros(3)
-    kinetic = 0.0  # about C first: added to the orbital part it would lose its digits
-    inertia_B = np.zeros((3, 3))
-    C_IB = hub.C_IB
-    for body, (C_FL, omega, x, x_t) in zip(tree.links, states, strict=True):
-        J_F = C_FL @ body.inertia_cm_L @ C_FL.T
-        d = x - com
-        momentum += body.mass * cross3(d, x_t - com_velocity) + J_F @ omega
-        relative = x_t - com_velocity
-        kinetic += 0.5 * body.mass * float(relative @ relative) + 0.5 * float(omega @ J_F @ omega)
-        d_B = C_IB.T @ d
-        inertia_B += C_IB.T @ J_F @ C_IB + body.mass * (d_B @ d_B * np.eye(3) - np.outer(d_B, d_B))
-    torques = tree.joint_torques(mbs)
-    position_reference = np.asarray(mbs.GetObjectParameter(tree.tree, "jointPositionOffsetVector"))
-    spring = sum(0.5 * tree.p_control[j.coordinate] * (q[j.coordinate] - position_reference[j.coordinate]) ** 2
-                 for j in tree.joints)
-    power_joints = sum(torques[j.name] * q_t[j.coordinate] for j in tree.joints)
-    power_external = sum(float(load.torque_B @ hub.omega_B) + float(load.force_I @ hub.v_I) for load in sc.held_loads)
-    origin_F = hub.r_I - r_C
-    out = {"angular_momentum_I": momentum,
-           "kinetic_energy": np.array([kinetic + 0.5 * tree.total_mass * float(v_C @ v_C)]),
-           "kinetic_energy_about_com": np.array([kinetic]),
-           "joint_spring_energy": np.array([spring]), "power_external": np.array([power_external]),
-           "power_joints": np.array([power_joints]),
-           "system_com_G": sc.com_G + C_IB.T @ (com - origin_F),
-           "system_inertia_G": inertia_B[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]}
-    hub_omega_F = C_IB @ hub.omega_B
-    for joint in tree.joints:
-        k = joint.coordinate
-        if joint.kind == "wheel":
-            body = next(b for b in tree.links if b.link == k)
-            C_FL = states[tree.links.index(body)][0]
-            axis_F = C_FL[:, 2]
-            out[f"wheel_speed_{joint.name}"] = np.array([q_t[k]])
-            out[f"wheel_torque_{joint.name}"] = np.array([torques[joint.name]])
-            out[f"wheel_momentum_{joint.name}"] = np.array(
-                [body.inertia_cm_L[2, 2] * (float(axis_F @ hub_omega_F) + q_t[k])])
-        else:
-            out[f"joint_angle_{joint.name}"] = np.array([q[k]])
-            out[f"joint_rate_{joint.name}"] = np.array([q_t[k]])
-            out[f"joint_torque_{joint.name}"] = np.array([torques[joint.name]])
-    return out
+class TreeOutputs:
+    """Capture and batch derivation of the tree channels of one spacecraft: at an output instant
+    only the tree's coordinates, C's state and the joint references are read; the link states come
+    from :mod:`ggncs_mb.bodies.tree_kinematics` for a batch of instants at once."""
+
+    def __init__(self, sc):
+        self.sc = sc
+        tree = sc.tree
+        self.masses = np.array([body.mass for body in tree.links])
+        self.inertias = np.array([body.inertia_cm_L for body in tree.links])
+
+    def channels(self) -> list[ChannelSpec]:
+        return tree_channels(self.sc.tree)
+
+    def capture(self, mbs, state: BodyState) -> tuple:
+        """(q, q_t, r_C, v_C, C_FR, angle and rate references, joint forces, hub C_IB, P_external)."""
+        sc = self.sc
+        tree = sc.tree
+        q, q_t = tree.coordinates(mbs)
+        r_C, v_C = tree.com_state(mbs)
+        position_reference, velocity_reference = tree.references()
+        force = tree.joint_force if tree.joint_force.size else np.zeros(tree.n_coordinates)
+        p_external = sum(float(load.torque_B @ state.omega_B) + float(load.force_I @ state.v_I)
+                         for load in sc.held_loads)
+        return (q, q_t, r_C, v_C, tree.base_rotation, position_reference, velocity_reference, force, state.r_I,
+                state.C_IB, p_external)
+
+    def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
+        """The tree channels at the captured instants, each (K, width)."""
+        sc = self.sc
+        tree = sc.tree
+        count = len(captures)
+        q, q_t, r_C, v_C, base, reference, rate_reference, force, r_hub, C_IB, p_external = (
+            np.array(column) for column in zip(*captures, strict=True))
+        frames = link_frames(tree.layout, base, q, q_t, _BASE_ROTATION_LINK)
+        states = [(frames[body.link][0], frames[body.link][2], *point_states(frames[body.link], body.com_L))
+                  for body in tree.links]
+        positions = np.stack([s[2] for s in states], axis=1)  # (K, bodies, 3)
+        velocities = np.stack([s[3] for s in states], axis=1)
+        com = np.einsum("b,kbi->ki", self.masses, positions) / tree.total_mass
+        com_velocity = np.einsum("b,kbi->ki", self.masses, velocities) / tree.total_mass
+        momentum = np.zeros((count, 3))
+        kinetic = np.zeros(count)  # about C first: added to the orbital part it would lose its digits
+        inertia_F = np.zeros((count, 3, 3))
+        for body, (C_FL, omega, x, x_t), J in zip(tree.links, states, self.inertias, strict=True):
+            J_F = C_FL @ J @ np.swapaxes(C_FL, 1, 2)
+            d = x - com
+            relative = x_t - com_velocity
+            J_omega = np.einsum("kij,kj->ki", J_F, omega)
+            momentum += body.mass * cross(d, relative) + J_omega
+            kinetic += 0.5 * body.mass * np.einsum("ki,ki->k", relative, relative) + 0.5 * np.einsum(
+                "ki,ki->k", omega, J_omega)
+            inertia_F += J_F + body.mass * (np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3)
+                                            - np.einsum("ki,kj->kij", d, d))
+        C_BI = np.swapaxes(C_IB, 1, 2)
+        inertia_B = C_BI @ inertia_F @ C_IB
+        origin_F = r_hub - r_C
+        torque = tree.p_control * (reference - q) + tree.d_control * (rate_reference - q_t) + force
+        coordinates = [j.coordinate for j in tree.joints]
+        spring = 0.5 * np.sum(tree.p_control[coordinates] * (q - reference)[:, coordinates] ** 2, axis=1)
+        power_joints = np.sum(torque[:, coordinates] * q_t[:, coordinates], axis=1)
+        out = {"angular_momentum_I": momentum,
+               "kinetic_energy": kinetic + 0.5 * tree.total_mass * np.einsum("ki,ki->k", v_C, v_C),
+               "kinetic_energy_about_com": kinetic, "joint_spring_energy": spring,
+               "power_external": p_external, "power_joints": power_joints,
+               "system_com_G": sc.com_G + np.einsum("kij,kj->ki", C_BI, com - origin_F),
+               "system_inertia_G": inertia_B[:, [0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]}
+        hub_omega_F = frames[HUB_LINK][2]
+        for joint in tree.joints:
+            k = joint.coordinate
+            if joint.kind == "wheel":
+                body = next(b for b in tree.links if b.link == k)
+                axis_F = frames[k][0][:, :, 2]
+                out[f"wheel_speed_{joint.name}"] = q_t[:, k]
+                out[f"wheel_torque_{joint.name}"] = torque[:, k]
+                out[f"wheel_momentum_{joint.name}"] = body.inertia_cm_L[2, 2] * (
+                    np.einsum("ki,ki->k", axis_F, hub_omega_F) + q_t[:, k])
+            else:
+                out[f"joint_angle_{joint.name}"] = q[:, k]
+                out[f"joint_rate_{joint.name}"] = q_t[:, k]
+                out[f"joint_torque_{joint.name}"] = torque[:, k]
+        return {key: np.asarray(value, dtype=float).reshape(count, -1) for key, value in out.items()}

@@ -35,15 +35,11 @@ from .avionics_outputs import avionics_channels, avionics_sample, make_truth
 from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
+from .environment.probe import GeodeticOutputs
+from .flexible_outputs import NodeBuildOutputs
 from .frames.quaternion import matrix_to_quat
-from .jointed_outputs import (
-    flexible_appendage_channels,
-    gyrostat_channels,
-    gyrostat_sample,
-    jointed_channels,
-    jointed_sample,
-)
-from .multibody_outputs import tree_channels, tree_sample
+from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
+from .multibody_outputs import TreeOutputs
 from .results import ChannelSpec, MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
 
@@ -54,17 +50,7 @@ STATE_CHANNELS: tuple[ChannelSpec, ...] = (
     ChannelSpec("omega_B", 3, "rad/s", "B", "angular velocity of B relative to I"),
 )
 
-ENERGY_CHANNELS = (
-    ("kinetic_energy", 1, "J", "", "kinetic energy of the central body and its appendages"),
-    ("kinetic_energy_rigid", 1, "J", "", "its part from the rigid motion (modal rates zero)"),
-    ("kinetic_energy_elastic", 1, "J", "", "its part from the modal rates alone (1/2 sum m |u'|^2)"),
-    ("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
-    ("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
-    ("power_elastic", 1, "W", "", "power of the elastic forces"),
-    ("power_damping", 1, "W", "", "power of the modal damping forces"),
-    ("system_com_G", 3, "m", "G", "centre of mass of the deformed spacecraft"),
-    ("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: xx, yy, zz, xy, xz, yz"),
-)
+OUTPUT_BATCH = 256  # output samples derived at once (and the most an interrupted run holds unwritten)
 
 _SOLVER_TYPES = {
     "dopri5": exu.DynamicSolverType.DOPRI5,
@@ -127,12 +113,6 @@ def output_times(duration: float, step: float) -> NDArray[np.float64]:
     return times
 
 
-def modal_accelerations(mbs: exu.MainSystem, appendage) -> NDArray[np.float64]:
-    """Second time derivatives of a flexible appendage's modal coordinates at the end of the last
-    step (explicit solvers compute them only with ``computeEndOfStepAccelerations``)."""
-    return np.asarray(mbs.GetNodeOutput(appendage.modal_node, exu.OutputVariableType.Coordinates_tt))
-
-
 def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     """exudyn settings of one output interval (the run moves the end time along)."""
     settings = exu.SimulationSettings()
@@ -153,6 +133,11 @@ def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     # (an orbit) and small steps (measured: Newton failed at 1 ms with appendages on revolute
     # joints); 1e-6 leaves the result as it was to 1e-7 of the joint angle's range.
     ti.newton.absoluteTolerance = 1e-6
+    if sim.solver != "generalized_alpha":
+        # The explicit solvers factorise the mass matrix at every stage: Eigen's partial-pivot LU
+        # measured 1.5x faster than exudyn's default on the seed's flexible example (24 coordinates).
+        # It does not report a singular matrix; the run checks that the state stays finite instead.
+        settings.linearSolver.solverType = exu.LinearSolverType.EigenDense
     settings.solution.file.write = False  # results go to the HDF5 file, not exudyn's text file
     settings.solution.sensors.writePeriod = 1e30
     return settings
@@ -196,6 +181,15 @@ class Simulation:
         self.controls = [control for sc in built.spacecraft for control in (sc.joint_control, sc.gyrostat)
                          if control is not None]
         self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
+        # channel groups captured at each output and derived per batch (see flexible_outputs.py)
+        self.batched: list[tuple[BuiltSpacecraft, NodeBuildOutputs | TreeOutputs | GeodeticOutputs]] = []
+        for sc in built.spacecraft:
+            if built.probe is not None:
+                self.batched.append((sc, GeodeticOutputs(built.rotation, built.planet)))
+            if sc.tree is not None:
+                self.batched.append((sc, TreeOutputs(sc)))
+            elif (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
+                self.batched.append((sc, NodeBuildOutputs(sc)))
         self.times, self.is_output, self.due = schedule(
             self.sim.duration_s, self.sim.output_step_s,
             [update_times(load.perturbation, self.sim.duration_s) for _, load in self.held]
@@ -205,6 +199,7 @@ class Simulation:
     def channels(self) -> dict[str, list[ChannelSpec]]:
         """State, environment and held-load channels of every spacecraft."""
         env_names = self.built.probe.channel_names() if self.built.probe is not None else []
+        env_names = [name for name in env_names if name not in GeodeticOutputs.NAMES]
         out = {}
         for sc in self.built.spacecraft:
             specs = list(STATE_CHANNELS)
@@ -217,12 +212,9 @@ class Simulation:
                 specs += jointed_channels(sc)
             if sc.gyrostat is not None:
                 specs += gyrostat_channels(sc)
-            for app in ([] if sc.jointed else sc.flexible_appendages):
-                specs += flexible_appendage_channels(app)
-            if (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
-                specs += [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
-            if sc.tree is not None:
-                specs += tree_channels(sc.tree)
+            for owner, outputs in self.batched:
+                if owner is sc:
+                    specs += outputs.channels()
             if sc.avionics is not None:
                 specs += avionics_channels(sc)
             out[sc.name] = specs
@@ -303,12 +295,15 @@ class Simulation:
                 except RuntimeError as exc:
                     raise SimulationError(f"at t = {t:.6g} s: {exc}") from None
 
-    def sample(self, ctx: EnvironmentContext | None = None) -> dict[tuple[str, str], NDArray[np.float64]]:
-        """Every channel of every spacecraft now."""
+    def sample(self, ctx: EnvironmentContext | None = None) -> tuple[dict[tuple[str, str], NDArray[np.float64]],
+                                                                    list[tuple]]:
+        """The channels of every spacecraft now: those read at once, and the captures from which
+        :meth:`derive` makes the batched ones."""
         out: dict[tuple[str, str], NDArray[np.float64]] = {}
+        states: dict[str, BodyState] = {}
         probe = self.built.probe
         for sc in self.built.spacecraft:
-            state = self.body_state(sc)
+            state = states[sc.name] = self.body_state(sc)
             out[(sc.name, "position_I")] = state.r_I
             out[(sc.name, "velocity_I")] = state.v_I
             out[(sc.name, "q_IB")] = matrix_to_quat(state.C_IB)
@@ -321,59 +316,31 @@ class Simulation:
                 out[(sc.name, f"torque_{load.perturbation.name}_B")] = load.torque_B
             if sc.jointed:
                 out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
-            elif sc.rigid_appendages or sc.flexible_appendages:
-                out.update(self.energy_sample(sc, state))
             if sc.gyrostat is not None:
                 out.update({(sc.name, key): value for key, value in
                             gyrostat_sample(self.built.mbs, sc, state).items()})
-            if sc.tree is not None:
-                out.update({(sc.name, key): value for key, value in tree_sample(self.built.mbs, sc, state).items()})
             if sc.avionics is not None:
                 out.update({(sc.name, key): value for key, value in avionics_sample(sc, state).items()})
-        return out
+        captures = [outputs.capture(self.built.mbs, states[sc.name]) for sc, outputs in self.batched]
+        return out, captures
 
-    def energy_sample(self, sc: BuiltSpacecraft, state: BodyState) -> dict[tuple[str, str], NDArray[np.float64]]:
-        """Kinetic and elastic energy and the powers of the loads on a multi-body spacecraft."""
-        from .post import flexible_energy as fe
+    def derive(self, pending: list[tuple[float, dict, list[tuple]]]) -> list[tuple[float, dict]]:
+        """Whole samples (time, every channel) from samples as :meth:`sample` gave them."""
+        if not pending:
+            return []
+        rows = [dict(immediate) for _, immediate, _ in pending]
+        for g, (sc, outputs) in enumerate(self.batched):
+            for key, values in outputs.derive([captures[g] for _, _, captures in pending]).items():
+                for row, value in zip(rows, values, strict=True):
+                    row[(sc.name, key)] = value
+        return [(t, row) for (t, _, _), row in zip(pending, rows, strict=True)]
 
-        mbs = self.built.mbs
-        ovt = exu.OutputVariableType
-        v_B = state.C_IB.T @ state.v_I
-        omega_B = state.omega_B
-        rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
-        for app in sc.rigid_appendages:
-            rigid.append(fe.RigidPart(app.mass, app.com_B, app.inertia_cm_B))
-        flexible, elastic, p_elastic, p_damping = [], 0.0, 0.0, 0.0
-        for app in sc.flexible_appendages:
-            part = fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness, app.damping)
-            eta = np.asarray(mbs.GetNodeOutput(app.modal_node, ovt.Coordinates))
-            eta_dot = np.asarray(mbs.GetNodeOutput(app.modal_node, ovt.Coordinates_t))
-            flexible.append((part, eta, eta_dot))
-            elastic += fe.elastic_energy(part, eta)
-            p_elastic += fe.elastic_power(part, eta, eta_dot)
-            p_damping += fe.damping_power(part, eta_dot)
-        p_external = sum(float(load.torque_B @ omega_B) + float(load.force_I @ state.v_I) for load in sc.held_loads)
-        kinetic, kinetic_rigid, kinetic_elastic = fe.kinetic_energy_parts(v_B, omega_B, rigid, flexible)
-        if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
-            spin = 0.5 * float(np.sum(sc.gyrostat.momenta(mbs.systemData.GetTime()) ** 2 / sc.gyrostat.spin_inertia))
-            kinetic, kinetic_rigid = kinetic + spin, kinetic_rigid + spin
-        out = {"kinetic_energy": kinetic, "kinetic_energy_rigid": kinetic_rigid,
-               "kinetic_energy_elastic": kinetic_elastic,
-               "elastic_energy": elastic,
-               "power_external": p_external, "power_elastic": p_elastic, "power_damping": p_damping}
-        result = {(sc.name, key): np.array([value]) for key, value in out.items()}
-        _, com_B, inertia = fe.mass_properties(rigid, [(part, eta) for part, eta, _ in flexible])
-        result[(sc.name, "system_com_G")] = com_B + sc.com_G
-        result[(sc.name, "system_inertia_G")] = inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
-        for (_, eta, eta_dot), app in zip(flexible, sc.flexible_appendages, strict=True):
-            result[(sc.name, f"modal_{app.name}")] = eta
-            result[(sc.name, f"modal_rate_{app.name}")] = eta_dot
-            for grid in app.output_grids:
-                shapes = app.grid_shapes_A(grid)
-                result[(sc.name, f"grid_{app.name}_{grid}_u_A")] = eta @ shapes
-                result[(sc.name, f"grid_{app.name}_{grid}_v_A")] = eta_dot @ shapes
-                result[(sc.name, f"grid_{app.name}_{grid}_a_A")] = modal_accelerations(mbs, app) @ shapes
-        return result
+    def _emit(self, writer: ResultsWriter | MemoryRecorder | None, pending: list) -> None:
+        """Derive the pending samples and hand them to the writer."""
+        if writer is not None:
+            for t, row in self.derive(pending):
+                writer.append(t, row)
+        pending.clear()
 
     def run(self, writer: ResultsWriter | MemoryRecorder | None = None, progress: bool = True) -> RunSummary:
         """Integrate to the end (or to Ctrl-C), appending each output instant to ``writer``."""
@@ -391,6 +358,7 @@ class Simulation:
             settings.timeIntegration.explicit.computeEndOfStepAccelerations = True  # the grids' accelerations
         if any(sc.propellant is not None for sc in self.avionics):
             settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as the thrusters burn
+        pending: list[tuple[float, dict, list[tuple]]] = []
         n_held, n_controls = len(self.held), len(self.controls)
         controls = slice(n_held, n_held + n_controls)
         avionics = slice(n_held + n_controls, None)
@@ -403,7 +371,7 @@ class Simulation:
                 if not solver.InitializeSolver(mbs, settings):
                     raise SimulationError(f"exudyn could not initialise the solver: {solver.GetErrorString()}")
                 if writer is not None:
-                    writer.append(0.0, self.sample(ctx))
+                    pending.append((0.0, *self.sample(ctx)))
                 samples = 1
                 for i in range(1, len(times)):
                     if interrupt.raised:
@@ -414,6 +382,10 @@ class Simulation:
                     if not solver.SolveSteps(mbs, settings):
                         raise SimulationError(f"solver {self.sim.solver} failed at t = {solver.it.currentTime:.6g} s: "
                                               f"{solver.GetErrorString() or 'no error text'}")
+                    if not np.isfinite(mbs.systemData.GetODE2Coordinates()).all():
+                        raise SimulationError(f"the state is no longer finite at t = {t_next:.6g} s: a singular mass "
+                                              "matrix (a massless body or mode) or a step too long for the system's "
+                                              "highest frequency")
                     ctx = self.context(t_next)
                     if due[i].any():  # first, so that a sample shows the loads held from its instant on
                         self.update_controls(t_next, due[i, controls])
@@ -421,13 +393,16 @@ class Simulation:
                         self.update_avionics(t_next, due[i, avionics], ctx)
                     if is_output[i]:
                         if writer is not None:
-                            writer.append(t_next, self.sample(ctx))
+                            pending.append((t_next, *self.sample(ctx)))
+                            if len(pending) >= OUTPUT_BATCH:
+                                self._emit(writer, pending)
                         samples += 1
                         bar.update(t_next - t_done)
                         t_done = t_next
         except KeyboardInterrupt:  # a Ctrl-C outside the flag's reach (not the main thread)
             status = "interrupted"
         finally:
+            self._emit(writer, pending)  # what was computed is kept, whatever stopped the run
             bar.close()
             solver.FinalizeSolver(mbs, settings)
         return RunSummary(status, t_done, time.perf_counter() - start, samples)

@@ -163,6 +163,29 @@ def test_tumbling_axisymmetric_body_through_many_rebasings():
     assert relative_drift(h_I) < 1e-9
 
 
+def test_numpy_tree_kinematics_match_exudyn_sensors_after_rebasing():
+    """The outputs read the tree's link states through ggncs_mb.bodies.tree_kinematics; exudyn's
+    own SensorKinematicTree is the reference. A tumbling spacecraft with two hinged panels and a
+    tilted wheel, run until the base has been re-based several times. Tolerance: both evaluate the
+    same kinematics in double precision (1e-12 on metres and rad/s)."""
+    from ggncs_mb.bodies.kinematic_tree import _BASE_ROTATION_LINK
+    from ggncs_mb.bodies.tree_kinematics import link_frames, point_states
+
+    data = free_floating(hinged_panels(wheels=[WHEEL]), omega_deg_s=(20.0, -15.0, 10.0), duration=30.0,
+                         output=0.5)
+    built, _rec = run_in_memory(scenario_from_dict(data))
+    tree = built.spacecraft[0].tree
+    assert np.linalg.norm(tree.base_rotation - np.eye(3)) > 0.1  # the base has been re-based
+    q, q_t = tree.coordinates(built.mbs)
+    frames = link_frames(tree.layout, tree.base_rotation[None], q[None], q_t[None], _BASE_ROTATION_LINK)
+    for body, (rotation, omega, position, velocity) in zip(tree.links, tree.link_states(built.mbs), strict=True):
+        x, x_t = point_states(frames[body.link], body.com_L)
+        np.testing.assert_allclose(frames[body.link][0][0], rotation, atol=1e-12)
+        np.testing.assert_allclose(frames[body.link][2][0], omega, atol=1e-12)
+        np.testing.assert_allclose(x[0], position, atol=1e-12)
+        np.testing.assert_allclose(x_t[0], velocity, atol=1e-12)
+
+
 def test_driven_joint_follows_its_rate_and_angle_commands():
     drive_rate = {"mode": "rate", "rate_deg_s": 1.0, "stiffness_N_m_rad": 2.0e4, "damping_N_m_s_rad": 2.0e3}
     drive_angle = {"mode": "angle", "profile_s_deg": [[0.0, 0.0], [10.0, 20.0]], "stiffness_N_m_rad": 2.0e4,

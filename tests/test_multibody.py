@@ -288,3 +288,60 @@ def test_a_rotated_mode_set_keeps_its_modes():
         return np.einsum("k,kij->ij", m.grid_masses, np.einsum("ki,ki->k", p, p)[:, None, None] * np.eye(3)
                          - np.einsum("ki,kj->kij", p, p))
     np.testing.assert_allclose(inertia(turned), C @ inertia(modes) @ C.T, rtol=1e-12, atol=1e-9)
+
+
+def test_modal_invariants_reproduce_the_sums_over_the_grids():
+    """The energy and mass-property channels expand the sums over the grids in the modal
+    coordinates once (ggncs_mb.post.flexible_energy.ModalInvariants). The definitions are the
+    sums themselves: 1/2 sum m |v + w x (x + u) + u'|^2 and sum m (|d|^2 I - d d^T) about the
+    centre of mass, evaluated here directly on random grids, modes and states. Tolerance: the
+    same quantities in double precision, summed in another order (1e-12 relative)."""
+    from ggncs_mb.post import flexible_energy as fe
+
+    rng = np.random.default_rng(7)
+    n_grids, n_modes, count = 40, 5, 6
+    part = fe.FlexiblePart(rng.uniform(0.5, 2.0, n_grids), rng.normal(size=(n_grids, 3)) * 3.0,
+                           rng.normal(size=(n_modes, n_grids, 3)), np.ones(n_modes), np.ones(n_modes))
+    hub = fe.RigidPart(100.0, np.zeros(3), np.diag([30.0, 40.0, 50.0]))
+    v, w = rng.normal(size=(count, 3)), rng.normal(size=(count, 3))
+    eta, eta_dot = rng.normal(size=(count, n_modes)) * 0.1, rng.normal(size=(count, n_modes))
+    total, rigid_motion, modal = fe.kinetic_energy_parts(v, w, [hub], [(part, eta, eta_dot)])
+    mass, com, inertia = fe.mass_properties([hub], [(part, eta)])
+    for k in range(count):
+        u = np.einsum("i,inj->nj", eta[k], part.shapes_B)
+        u_dot = np.einsum("i,inj->nj", eta_dot[k], part.shapes_B)
+        p = part.positions_B + u
+        base = v[k] + np.cross(w[k], p)
+        hub_energy = 0.5 * hub.mass * v[k] @ v[k] + 0.5 * w[k] @ hub.inertia_cm_B @ w[k]
+        expected = hub_energy + 0.5 * np.sum(part.grid_masses * np.sum((base + u_dot) ** 2, axis=1))
+        np.testing.assert_allclose(total[k], expected, rtol=1e-12)
+        np.testing.assert_allclose(rigid_motion[k], hub_energy + 0.5 * np.sum(part.grid_masses * np.sum(base**2, 1)),
+                                   rtol=1e-12)
+        np.testing.assert_allclose(modal[k], 0.5 * np.sum(part.grid_masses * np.sum(u_dot**2, axis=1)), rtol=1e-12)
+        masses = np.append(part.grid_masses, hub.mass)
+        points = np.vstack([p, np.zeros(3)])
+        centre = masses @ points / masses.sum()
+        d = points - centre
+        expected_inertia = hub.inertia_cm_B + np.einsum("n,nij->ij", masses, np.einsum("ni,ni->n", d, d)[:, None, None]
+                                                        * np.eye(3) - np.einsum("ni,nj->nij", d, d))
+        np.testing.assert_allclose(com[k], centre, rtol=1e-12)
+        np.testing.assert_allclose(inertia[k], expected_inertia, rtol=1e-12, atol=1e-9)
+    assert mass == pytest.approx(masses.sum(), rel=1e-14)
+
+
+def test_a_step_too_long_for_the_modes_stops_the_run_and_keeps_its_samples(tmp_path):
+    """RK4 is stable up to omega h = 2.8: at h = 1 s the 2 Hz mode (omega h = 12.6) grows by 1e3
+    or more per step and overflows within seconds; the run must then stop with a message instead of
+    writing NaN to the end. The samples before the failure are kept, their modal coordinates finite."""
+    from ggncs_mb.assembly import build
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.simulation import Simulation, SimulationError
+
+    scenario = flexible_satellite(tmp_path, duration=400.0)
+    scenario.simulation = scenario.simulation.model_copy(update={"solver": "rk44", "step_s": 1.0,
+                                                                 "output_step_s": 1.0})
+    recorder = MemoryRecorder()
+    with pytest.raises(SimulationError, match="no longer finite"):
+        Simulation(build(scenario)).run(recorder, progress=False)
+    assert 1 < len(recorder.t) < 400
+    assert np.isfinite(recorder["sat/modal_wing_plus_y"]).all()

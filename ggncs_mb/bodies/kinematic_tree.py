@@ -107,6 +107,19 @@ class TreeLinkBody:
     sensors: tuple[int, int, int, int]  # rotation matrix, angular velocity (F), COM position, COM velocity
 
 
+@dataclass(frozen=True)
+class TreeLayout:
+    """The tree's structure as built: per link its joint axis (0, 1, 2 for x, y, z), whether it is
+    prismatic, its parent, its constant joint transformation and offset (the base rotation link's
+    transformation is :attr:`TreeSpacecraft.base_rotation` instead)."""
+
+    axes: tuple[int, ...]
+    prismatic: tuple[bool, ...]
+    parents: tuple[int, ...]
+    transformations: np.ndarray  # (n, 3, 3)
+    offsets: np.ndarray  # (n, 3)
+
+
 @dataclass
 class TreeSpacecraft:
     """exudyn items of a tree-built spacecraft and what its run needs to read and steer them."""
@@ -128,7 +141,15 @@ class TreeSpacecraft:
     p_control: np.ndarray
     d_control: np.ndarray
     joint_force: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    layout: TreeLayout | None = None  # what the outputs' own forward kinematics needs
+    base_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # C_FR, changed by a re-base
     _references: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+
+    def references(self) -> tuple[np.ndarray, np.ndarray]:
+        """(angle, rate) references of every coordinate as last set into the joint control."""
+        if self._references is None:
+            return np.zeros(self.n_coordinates), np.zeros(self.n_coordinates)
+        return self._references
 
     # --- state -------------------------------------------------------------------------------------
     def coordinates(self, mbs: exu.MainSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -213,6 +234,7 @@ class TreeSpacecraft:
         transformations = exu.Matrix3DList(_base_transformations(C_IB, mbs.GetObjectParameter(
             self.tree, "jointTransformations")))
         mbs.SetObjectParameter(self.tree, "jointTransformations", transformations)
+        self.base_rotation = np.array(C_IB, dtype=float)
         q = q.copy()
         q_t = q_t.copy()
         q[3:6] = 0.0
@@ -394,6 +416,11 @@ def add_tree_spacecraft(mbs: exu.MainSystem, vehicle: VehicleDefinition, hub_mas
                                   np.asarray(inertias[link], dtype=float), sensors))
     # one torque load for all held torques: each load on a tree marker costs ~12 us per step
     hub_torque = mbs.AddLoad(LoadTorqueVector(markerNumber=hub_marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
+    axis_of = {exu.JointType.PrismaticX: (0, True), exu.JointType.PrismaticY: (1, True),
+               exu.JointType.PrismaticZ: (2, True), exu.JointType.RevoluteX: (0, False),
+               exu.JointType.RevoluteY: (1, False), exu.JointType.RevoluteZ: (2, False)}
+    layout = TreeLayout(tuple(axis_of[t][0] for t in types), tuple(axis_of[t][1] for t in types), tuple(parents),
+                        np.array(transformations, dtype=float), np.array(offsets, dtype=float))
     return TreeSpacecraft(int(tree), int(node), n, int(com_node), int(com_body), int(com_marker), int(hub_marker),
                           int(hub_torque), merged_mass, merged_inertia, merged_com_B, total_mass, links, joints,
-                          p_control, d_control, np.zeros(n))
+                          p_control, d_control, np.zeros(n), layout, np.array(C_IB, dtype=float))

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..frames.geodetic import cartesian_to_geodetic
 from .atmosphere import Atmosphere, corotating_wind_I
 from .magnetic import IGRF, TiltedDipole
 from .perturbations import BodyState, EnvironmentContext
@@ -51,10 +52,10 @@ class EnvironmentProbe:
         return names
 
     def evaluate(self, ctx: EnvironmentContext, body: BodyState) -> dict[str, FloatArray]:
-        lat, lon, alt = ctx.geodetic(body.r_I)
-        out: dict[str, FloatArray] = {"altitude": np.array([alt]), "latitude": np.array([lat]),
-                                      "longitude": np.array([lon])}
+        """The channels other than the geodetic ones (:class:`GeodeticOutputs` derives those per batch)."""
+        out: dict[str, FloatArray] = {}
         if self.atmosphere is not None:
+            lat, lon, alt = ctx.geodetic(body.r_I)
             state = self.atmosphere.state(alt, lat, lon, ctx.utc)
             v = body.v_I - (corotating_wind_I(body.r_I, ctx.pole_I, ctx.planet.rotation_rate)
                             if self.corotating else 0.0)
@@ -73,3 +74,32 @@ class EnvironmentProbe:
             out["eclipse"] = np.array([float(eclipse_factor(self.shadow, body.r_I, r_sun,
                                                             ctx.planet.equatorial_radius))])
         return out
+
+
+class GeodeticOutputs:
+    """Altitude, latitude and longitude of a spacecraft, derived for a batch of output instants at
+    once: the planet's rotation and erfa's geodetic conversion take arrays, and one call for 256
+    instants costs about what one instant did (measured 110 us per instant one at a time, the
+    costliest channel of a run without an environment)."""
+
+    NAMES = ("altitude", "latitude", "longitude")
+
+    def __init__(self, rotation, planet):
+        self.rotation = rotation
+        self.planet = planet
+
+    def channels(self) -> list:
+        from ..results import ChannelSpec
+
+        return [ChannelSpec(name, *CHANNELS[name]) for name in self.NAMES]
+
+    def capture(self, mbs, state: BodyState) -> tuple[float, FloatArray]:
+        return mbs.systemData.GetTime(), state.r_I
+
+    def derive(self, captures: list[tuple[float, FloatArray]]) -> dict[str, FloatArray]:
+        t = np.array([c[0] for c in captures])
+        r_I = np.array([c[1] for c in captures])
+        r_F = np.einsum("kij,kj->ki", self.rotation.C_FI(t).reshape(-1, 3, 3), r_I)
+        geo = cartesian_to_geodetic(r_F, self.planet.equatorial_radius, self.planet.flattening)
+        return {"altitude": geo.height[:, None], "latitude": geo.latitude[:, None],
+                "longitude": geo.longitude[:, None]}

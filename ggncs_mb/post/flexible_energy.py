@@ -1,20 +1,26 @@
-"""Energies and powers of a central body with rigid and flexible appendages (no exudyn).
+"""Energies, powers and mass properties of a central body with rigid and flexible appendages (no
+exudyn), at many instants at once (the run derives them per batch of output samples).
 
 From the central body's state (v, omega in its node frame B) and the modal coordinates of each
-flexible appendage, with the data the builder used (grid positions and translational mode shapes
-in B, lumped grid masses, modal stiffness and damping):
+flexible appendage, with the data the builder used (grid positions x_n and translational mode shapes
+Psi_in in B, lumped grid masses m_n, modal stiffness and damping):
 
 - kinetic energy: 1/2 m v^2 + 1/2 omega.J omega of the central body; 1/2 m |v + omega x c|^2 +
-  1/2 omega.J_c omega of each rigid appendage; 1/2 sum_k m_k |v + omega x (x_k + u_k) + u_k'|^2 over
+  1/2 omega.J_c omega of each rigid appendage; 1/2 sum_n m_n |v + omega x (x_n + u_n) + u_n'|^2 over
   the grids of each flexible appendage (u = Psi eta, the translational model the FFRF body uses);
 - elastic energy 1/2 sum k_i eta_i^2; elastic power -sum k_i eta_i eta_i'; damping power
   -sum d_i eta_i'^2; external power torque_B . omega_B + force . v.
 The power balance: d(T)/dt = P_external + P_elastic + P_damping, i.e. d(T + V)/dt = P_external + P_damping.
+
+The sums over the grids are expanded in the modal coordinates once per appendage
+(:class:`ModalInvariants`: the usual FFRF inertia invariants), so that an instant costs O(modes^2)
+and not O(grids): the seed's wing has 273 grids and 9 modes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +38,43 @@ class RigidPart:
 
 
 @dataclass(frozen=True)
+class ModalInvariants:
+    """Sums over the grids of a flexible part (m_n, x_n, Psi_in as in the module's docstring):
+    mass = sum m; s0 = sum m x; s1[i] = sum m Psi_i; q0 = sum m x x^T; a[i] = sum m x Psi_i^T;
+    b[i, j] = sum m Psi_i Psi_j^T; c[i] = sum m x cross Psi_i; d[i, j] = sum m Psi_i cross Psi_j;
+    g[i, j] = sum m Psi_i . Psi_j."""
+
+    mass: float
+    s0: FloatArray  # (3,)
+    s1: FloatArray  # (m, 3)
+    q0: FloatArray  # (3, 3)
+    a: FloatArray  # (m, 3, 3)
+    b: FloatArray  # (m, m, 3, 3)
+    c: FloatArray  # (m, 3)
+    d: FloatArray  # (m, m, 3)
+    g: FloatArray  # (m, m)
+
+    @classmethod
+    def of(cls, masses: FloatArray, x: FloatArray, psi: FloatArray) -> ModalInvariants:
+        mx = masses[:, None] * x
+        m_psi = masses[None, :, None] * psi
+        b = np.einsum("ina,jnb->ijab", m_psi, psi)
+        return cls(float(masses.sum()), mx.sum(axis=0), m_psi.sum(axis=1), x.T @ mx,
+                   np.einsum("na,inb->iab", mx, psi), b, cross(mx[None], psi).sum(axis=1),
+                   cross(m_psi[:, None], psi[None]).sum(axis=2), np.trace(b, axis1=2, axis2=3))
+
+    def first_moment(self, eta: FloatArray) -> FloatArray:
+        """(K, 3) sum m p over the deformed grids p = x + u."""
+        return self.s0 + eta @ self.s1
+
+    def second_moment(self, eta: FloatArray) -> FloatArray:
+        """(K, 3, 3) sum m p p^T about the node origin."""
+        linear = np.einsum("ki,iab->kab", eta, self.a)
+        quadratic = (np.einsum("ki,kj->kij", eta, eta).reshape(len(eta), -1) @ self.b.reshape(-1, 9)).reshape(-1, 3, 3)
+        return self.q0 + linear + np.swapaxes(linear, 1, 2) + quadratic
+
+
+@dataclass(frozen=True)
 class FlexiblePart:
     grid_masses: FloatArray  # (N,)
     positions_B: FloatArray  # (N, 3)
@@ -39,63 +82,83 @@ class FlexiblePart:
     stiffness: FloatArray  # (m,)
     damping: FloatArray  # (m,)
 
+    @cached_property
+    def invariants(self) -> ModalInvariants:
+        return ModalInvariants.of(self.grid_masses, self.positions_B, self.shapes_B)
+
+
+def _inertia_of_second_moment(second: FloatArray) -> FloatArray:
+    """sum m (|p|^2 I - p p^T) from sum m p p^T, (K, 3, 3)."""
+    return np.trace(second, axis1=1, axis2=2)[:, None, None] * np.eye(3) - second
+
 
 def kinetic_energy_parts(v_B: FloatArray, omega_B: FloatArray, rigid: list[RigidPart],
-                         flexible: list[tuple[FlexiblePart, FloatArray, FloatArray]]) -> tuple[float, float, float]:
-    """(total, rigid-motion part, modal-rate part) of the kinetic energy (J), in one pass: the total;
-    the same with the modal rates set to zero; 1/2 sum m |u'|^2 alone. ``flexible`` pairs each part
-    with its (eta, eta_dot)."""
-    total = rigid_motion = elastic = 0.0
+                         flexible: list[tuple[FlexiblePart, FloatArray, FloatArray]]
+                         ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(total, rigid-motion part, modal-rate part) of the kinetic energy (J) at K instants at once:
+    the total; the same with the modal rates set to zero; 1/2 sum m |u'|^2 alone. ``v_B`` and
+    ``omega_B`` are (K, 3); ``flexible`` pairs each part with its (K, m) eta and eta_dot."""
+    v_B = np.asarray(v_B, dtype=float)
+    omega_B = np.asarray(omega_B, dtype=float)
+    total = np.zeros(len(v_B))
+    rigid_motion = np.zeros(len(v_B))
+    elastic = np.zeros(len(v_B))
     for part in rigid:
         v_c = v_B + cross(omega_B, part.com_B)
-        value = 0.5 * part.mass * float(v_c @ v_c) + 0.5 * float(omega_B @ part.inertia_cm_B @ omega_B)
+        value = 0.5 * part.mass * np.einsum("ki,ki->k", v_c, v_c) + 0.5 * np.einsum(
+            "ki,ij,kj->k", omega_B, part.inertia_cm_B, omega_B)
         total += value
         rigid_motion += value
     for part, eta, eta_dot in flexible:
-        m, n = part.shapes_B.shape[:2]
-        flat = part.shapes_B.reshape(m, 3 * n)
-        u = (eta @ flat).reshape(n, 3)
-        u_dot = (eta_dot @ flat).reshape(n, 3)
-        base = v_B + cross(omega_B, part.positions_B + u)
-        moving = base + u_dot
-        total += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", moving, moving))
-        rigid_motion += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", base, base))
-        elastic += 0.5 * float(part.grid_masses @ np.einsum("ij,ij->i", u_dot, u_dot))
+        inv = part.invariants
+        # rigid motion: 1/2 M v^2 + v . (omega x s) + 1/2 omega . J omega
+        s = inv.first_moment(eta)
+        J = _inertia_of_second_moment(inv.second_moment(eta))
+        motion = (0.5 * inv.mass * np.einsum("ki,ki->k", v_B, v_B) + np.einsum("ki,ki->k", v_B, cross(omega_B, s))
+                  + 0.5 * np.einsum("ki,kij,kj->k", omega_B, J, omega_B))
+        # coupling of the modal rates: v . sum m u' + omega . sum m p x u'
+        p_cross_u_dot = eta_dot @ inv.c + np.einsum("ki,kj,ija->ka", eta, eta_dot, inv.d)
+        coupling = np.einsum("ki,ki->k", v_B, eta_dot @ inv.s1) + np.einsum("ki,ki->k", omega_B, p_cross_u_dot)
+        modal = 0.5 * np.einsum("ki,ij,kj->k", eta_dot, inv.g, eta_dot)
+        total += motion + coupling + modal
+        rigid_motion += motion
+        elastic += modal
     return total, rigid_motion, elastic
 
 
-def elastic_energy(part: FlexiblePart, eta: FloatArray) -> float:
-    return 0.5 * float(np.sum(part.stiffness * eta * eta))
+def elastic_energy(part: FlexiblePart, eta: FloatArray) -> FloatArray:
+    """1/2 sum k_i eta_i^2 (J) over the last axis of ``eta``."""
+    return 0.5 * np.sum(part.stiffness * eta * eta, axis=-1)
 
 
-def elastic_power(part: FlexiblePart, eta: FloatArray, eta_dot: FloatArray) -> float:
-    return -float(np.sum(part.stiffness * eta * eta_dot))
+def elastic_power(part: FlexiblePart, eta: FloatArray, eta_dot: FloatArray) -> FloatArray:
+    return -np.sum(part.stiffness * eta * eta_dot, axis=-1)
 
 
-def damping_power(part: FlexiblePart, eta_dot: FloatArray) -> float:
-    return -float(np.sum(part.damping * eta_dot * eta_dot))
+def damping_power(part: FlexiblePart, eta_dot: FloatArray) -> FloatArray:
+    return -np.sum(part.damping * eta_dot * eta_dot, axis=-1)
 
 
 def mass_properties(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, FloatArray]]
                     ) -> tuple[float, FloatArray, FloatArray]:
-    """Total mass (kg), centre of mass (m, node frame) and inertia about it (kg m^2) of the deformed system.
+    """Total mass (kg), centre of mass (K, 3; m, node frame) and inertia about it (K, 3, 3; kg m^2)
+    of the deformed system at K instants.
 
-    ``flexible`` pairs each part with its modal coordinates; the grids sit at x_k + Psi eta (the
-    translational model the FFRF body holds, so no grid rotational inertia).
+    ``flexible`` pairs each part with its (K, m) modal coordinates; the grids sit at x_k + Psi eta
+    (the translational model the FFRF body holds, so no grid rotational inertia).
     """
-    masses, points, inertias = [], [], []
+    count = len(flexible[0][1]) if flexible else 1
+    total = sum(part.mass for part in rigid) + sum(part.invariants.mass for part, _ in flexible)
+    first = np.zeros((count, 3))
+    second = np.zeros((count, 3, 3))
+    own = np.zeros((3, 3))
     for part in rigid:
-        masses.append(np.array([part.mass]))
-        points.append(part.com_B[None, :])
-        inertias.append(part.inertia_cm_B)
+        first += part.mass * part.com_B
+        second += part.mass * np.outer(part.com_B, part.com_B)
+        own += part.inertia_cm_B
     for part, eta in flexible:
-        masses.append(part.grid_masses)
-        points.append(part.positions_B + np.einsum("i,ikl->kl", eta, part.shapes_B))
-    m = np.concatenate(masses)
-    p = np.vstack(points)
-    total = float(m.sum())
-    com = (m[:, None] * p).sum(axis=0) / total
-    d = p - com
-    inertia = np.einsum("k,kij->ij", m, np.einsum("ki,ki->k", d, d)[:, None, None] * np.eye(3)
-                        - np.einsum("ki,kj->kij", d, d)) + sum(inertias)
-    return total, com, inertia
+        first += part.invariants.first_moment(eta)
+        second += part.invariants.second_moment(eta)
+    com = first / total
+    about_com = second - total * np.einsum("ki,kj->kij", com, com)
+    return float(total), com, _inertia_of_second_moment(about_com) + own

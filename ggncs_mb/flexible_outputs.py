@@ -1,0 +1,110 @@
+"""Output channels of a spacecraft whose appendages share the central body's node (the node build):
+energies, powers, mass properties, modal coordinates and grid motion.
+
+At each output instant the run captures only what exudyn holds (the central body's velocity and
+rate in B, each flexible appendage's modal coordinates and rates) and the few scalars that depend on
+Python-side state then (the power of the held loads, the wheels' spin energy). The channels are
+derived from a batch of captures at once (:mod:`ggncs_mb.post.flexible_energy`), where a numpy
+call costs the same for one instant as for hundreds: per sample this measured 280 us one at a time
+on the seed's flexible example (273 grids per wing) against some 20 us in batches.
+"""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+from numpy.typing import NDArray
+
+from .environment.perturbations import BodyState
+from .jointed_outputs import flexible_appendage_channels
+from .post import flexible_energy as fe
+from .results import ChannelSpec
+
+FloatArray = NDArray[np.float64]
+_ovt = exu.OutputVariableType
+
+ENERGY_CHANNELS = (
+    ("kinetic_energy", 1, "J", "", "kinetic energy of the central body and its appendages"),
+    ("kinetic_energy_rigid", 1, "J", "", "its part from the rigid motion (modal rates zero)"),
+    ("kinetic_energy_elastic", 1, "J", "", "its part from the modal rates alone (1/2 sum m |u'|^2)"),
+    ("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
+    ("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
+    ("power_elastic", 1, "W", "", "power of the elastic forces"),
+    ("power_damping", 1, "W", "", "power of the modal damping forces"),
+    ("system_com_G", 3, "m", "G", "centre of mass of the deformed spacecraft"),
+    ("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: xx, yy, zz, xy, xz, yz"),
+)
+
+_SIX = ([0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2])  # xx, yy, zz, xy, xz, yz of a 3x3 tensor
+
+
+class NodeBuildOutputs:
+    """Capture and batch derivation of the multi-body channels of one node-build spacecraft."""
+
+    def __init__(self, sc):
+        self.sc = sc
+        self.rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
+        self.rigid += [fe.RigidPart(app.mass, app.com_B, app.inertia_cm_B) for app in sc.rigid_appendages]
+        self.flexible = [fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness,
+                                         app.damping) for app in sc.flexible_appendages]
+        self.grid_shapes = [{grid: app.grid_shapes_A(grid) for grid in app.output_grids}
+                            for app in sc.flexible_appendages]
+
+    def channels(self) -> list[ChannelSpec]:
+        specs = []
+        for app in self.sc.flexible_appendages:
+            specs += flexible_appendage_channels(app)
+        return specs + [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
+
+    def capture(self, mbs: exu.MainSystem, state: BodyState) -> tuple:
+        """What the channels need of this instant: (v_B, omega_B, P_external, spin energy, and per
+        flexible appendage eta, eta_dot and, with output grids, eta_ddot)."""
+        sc = self.sc
+        v_B = state.C_IB.T @ state.v_I
+        p_external = sum(float(load.torque_B @ state.omega_B) + float(load.force_I @ state.v_I)
+                         for load in sc.held_loads)
+        spin = 0.0
+        if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
+            spin = 0.5 * float(np.sum(sc.gyrostat.momenta(mbs.systemData.GetTime()) ** 2 / sc.gyrostat.spin_inertia))
+        modal = []
+        for app in sc.flexible_appendages:
+            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates)))
+            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t)))
+            # explicit solvers compute accelerations only with computeEndOfStepAccelerations (the run sets it)
+            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) if app.output_grids
+                         else None)
+        return (v_B, state.omega_B.copy(), p_external, spin, *modal)
+
+    def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
+        """The channels at the captured instants, each (K, width)."""
+        count = len(captures)
+        columns = list(zip(*captures, strict=True))
+        v_B, omega_B = np.array(columns[0]), np.array(columns[1])
+        p_external, spin = np.array(columns[2]), np.array(columns[3])
+        flexible, out = [], {}
+        elastic = np.zeros(count)
+        p_elastic = np.zeros(count)
+        p_damping = np.zeros(count)
+        for k, (part, app, grids) in enumerate(zip(self.flexible, self.sc.flexible_appendages, self.grid_shapes,
+                                                   strict=True)):
+            eta, eta_dot = np.array(columns[4 + 3 * k]), np.array(columns[5 + 3 * k])
+            flexible.append((part, eta, eta_dot))
+            elastic += fe.elastic_energy(part, eta)
+            p_elastic += fe.elastic_power(part, eta, eta_dot)
+            p_damping += fe.damping_power(part, eta_dot)
+            out[f"modal_{app.name}"] = eta
+            out[f"modal_rate_{app.name}"] = eta_dot
+            if grids:
+                eta_ddot = np.array(columns[6 + 3 * k])
+                for grid, shapes in grids.items():
+                    out[f"grid_{app.name}_{grid}_u_A"] = eta @ shapes
+                    out[f"grid_{app.name}_{grid}_v_A"] = eta_dot @ shapes
+                    out[f"grid_{app.name}_{grid}_a_A"] = eta_ddot @ shapes
+        kinetic, kinetic_rigid, kinetic_elastic = fe.kinetic_energy_parts(v_B, omega_B, self.rigid, flexible)
+        _, com_B, inertia = fe.mass_properties(self.rigid, [(part, eta) for part, eta, _ in flexible])
+        out.update({"kinetic_energy": kinetic + spin, "kinetic_energy_rigid": kinetic_rigid + spin,
+                    "kinetic_energy_elastic": kinetic_elastic, "elastic_energy": elastic,
+                    "power_external": p_external, "power_elastic": p_elastic, "power_damping": p_damping,
+                    "system_com_G": np.broadcast_to(com_B + self.sc.com_G, (count, 3)),
+                    "system_inertia_G": np.broadcast_to(inertia[:, _SIX[0], _SIX[1]], (count, 6))})
+        return {key: value.reshape(count, -1) for key, value in out.items()}
