@@ -24,7 +24,9 @@ System
   rotational angular momentum about C is conserved in the torque-free case.
 * Attitude sigma_BN = 0 (B = N at t = 0), omega_BN_B = 0 (or an optional omega0).
 * External torque 1 N m about +z_B from t = 1 s (extForceTorque.extTorquePntB_B), 600 s total.
-* Integrator: Spacecraft default RK4 (svIntegratorRK4), fixed step = task rate dt.
+* Integrator: Spacecraft default RK4 (svIntegratorRK4), fixed step = task rate dt; or, with
+  --integrator, Basilisk's adaptive RKF45 or RKF78 at --tolerance (relative and absolute), which
+  adapt their steps within each task step dt.
 
 Basilisk hingedRigidBodyStateEffector conventions (read from hingedRigidBodyStateEffector.cpp/.h)
 --------------------------------------------------------------------------------------------------
@@ -64,7 +66,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from Basilisk.simulation import extForceTorque, hingedRigidBodyStateEffector, spacecraft
+from Basilisk.simulation import extForceTorque, hingedRigidBodyStateEffector, spacecraft, svIntegrators
 from Basilisk.utilities import SimulationBaseClass, macros, simIncludeGravBody
 
 MU_EARTH = 3.986004418e14  # m^3/s^2
@@ -111,8 +113,11 @@ def _make_panel(tag: str, r_hb, dcm_hb, theta0_rad: float, thetadot0: float):
     return p
 
 
-def build(dt_s: float, theta0_deg: float, omega0, sample_s: float = 1.0, record: bool = True):
-    """Build the simulation; returns a dict of handles."""
+def build(dt_s: float, theta0_deg: float, omega0, sample_s: float = 1.0, record: bool = True,
+          integrator: str = "rk4", tolerance: float = 1e-10):
+    """Build the simulation; returns a dict of handles. ``integrator``: Basilisk's fixed-step RK4
+    (its default) or its adaptive RKF45 / RKF78 at relative and absolute ``tolerance``, which
+    step adaptively within each task step of ``dt_s``."""
     sim = SimulationBaseClass.SimBaseClass()
     sim.SetProgressBar(False)
     proc = sim.CreateNewProcess("dynProc")
@@ -147,6 +152,12 @@ def build(dt_s: float, theta0_deg: float, omega0, sample_s: float = 1.0, record:
     ext.extTorquePntB_B = [[0.0], [0.0], [0.0]]
     sc.addDynamicEffector(ext)
 
+    if integrator != "rk4":
+        make = {"rkf45": svIntegrators.svIntegratorRKF45, "rkf78": svIntegrators.svIntegratorRKF78}[integrator]
+        integ = make(sc)
+        integ.relTol = tolerance
+        integ.absTol = tolerance
+        sc.setIntegrator(integ)
     sim.AddModelToTask("dynTask", sc)
     sim.AddModelToTask("dynTask", p1)
     sim.AddModelToTask("dynTask", p2)
@@ -165,7 +176,8 @@ def build(dt_s: float, theta0_deg: float, omega0, sample_s: float = 1.0, record:
         for rec in logs.values():
             sim.AddModelToTask("dynTask", rec)
     # keep python references alive
-    return {"sim": sim, "sc": sc, "p1": p1, "p2": p2, "ext": ext, "grav": grav, "earth": earth, "logs": logs}
+    return {"sim": sim, "sc": sc, "p1": p1, "p2": p2, "ext": ext, "grav": grav, "earth": earth, "logs": logs,
+            "integrator": integ if integrator != "rk4" else None}
 
 
 def _rel(a0, a1, scale=None):
@@ -183,12 +195,14 @@ def run_basilisk_hinged_panels(
     omega0=(0.0, 0.0, 0.0),
     save_npz: str | None = None,
     record: bool = True,
+    integrator: str = "rk4",
+    tolerance: float = 1e-10,
 ) -> dict:
     """Run the case; returns timing and energy/momentum figures (and the 1 s histories).
 
     record=False: no recorders/loggers in the task (pure dynamics timing); only timing is returned.
     """
-    h = build(dt_s, theta0_deg, omega0, record=record)
+    h = build(dt_s, theta0_deg, omega0, record=record, integrator=integrator, tolerance=tolerance)
     sim, ext, logs = h["sim"], h["ext"], h["logs"]
     sim.InitializeSimulation()
 
@@ -286,9 +300,12 @@ def main() -> None:
     parser.add_argument("--theta0-deg", type=float, default=0.0)
     parser.add_argument("--omega0", type=float, nargs=3, default=(0.0, 0.0, 0.0))
     parser.add_argument("--no-record", action="store_true", help="time the dynamics alone, without loggers")
+    parser.add_argument("--integrator", choices=("rk4", "rkf45", "rkf78"), default="rk4")
+    parser.add_argument("--tolerance", type=float, default=1e-10, help="relative and absolute (rkf45, rkf78)")
     args = parser.parse_args()
     result = run_basilisk_hinged_panels(args.dt, args.duration, not args.torque_free, args.theta0_deg, args.omega0,
-                                        record=not args.no_record)
+                                        record=not args.no_record, integrator=args.integrator,
+                                        tolerance=args.tolerance)
     print(json.dumps({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in result.items()}))
 
 
