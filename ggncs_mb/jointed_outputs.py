@@ -60,8 +60,11 @@ def flexible_appendage_channels(app) -> list[ChannelSpec]:
     return specs
 
 
-def _node_state(mbs: exu.MainSystem, node: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    return (np.asarray(mbs.GetNodeOutput(node, _ovt.Position)), np.asarray(mbs.GetNodeOutput(node, _ovt.Velocity)),
+def _node_state(mbs: exu.MainSystem, node: int, origin_I: FloatArray
+                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Position (I, exudyn's origin at ``origin_I``), velocity, C_IA and angular velocity (I) of a node."""
+    return (np.asarray(mbs.GetNodeOutput(node, _ovt.Position)) + origin_I,
+            np.asarray(mbs.GetNodeOutput(node, _ovt.Velocity)),
             np.asarray(mbs.GetNodeOutput(node, _ovt.RotationMatrix)).reshape(3, 3),
             np.asarray(mbs.GetNodeOutput(node, _ovt.AngularVelocity)))
 
@@ -110,7 +113,7 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.positions_B, app.shapes_B)
     spring = 0.0
     for app in sc.jointed:
-        x, v, C_IA, w = _node_state(mbs, app.node)
+        x, v, C_IA, w = _node_state(mbs, app.node, sc.origin_I)
         if app.flexible:
             flexible_points(app, x, v, C_IA, w, app.modeset.positions_A, app.modeset.shapes[:, :, :3])
         else:

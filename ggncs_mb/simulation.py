@@ -226,7 +226,7 @@ class Simulation:
             return BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
         ovt = exu.OutputVariableType
         node = sc.body.node
-        return BodyState(np.asarray(mbs.GetNodeOutput(node, ovt.Position)),
+        return BodyState(np.asarray(mbs.GetNodeOutput(node, ovt.Position)) + sc.origin_I,
                          np.asarray(mbs.GetNodeOutput(node, ovt.Velocity)),
                          np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)).reshape(3, 3),
                          np.asarray(mbs.GetNodeOutput(node, ovt.AngularVelocityLocal)),

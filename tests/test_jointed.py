@@ -3,15 +3,15 @@ generalized-alpha), checked against the independent G-frame reference (validatio
 DOP853 at 1e-12, minimal coordinates: it holds energy and momentum to 1e-12).
 
 Generalized-alpha is second-order accurate: the tests check the order of convergence towards the
-reference (halving the step divides the error by about 4), the size of the error at a 1 ms step,
-and the conservation of momentum and energy, each with the margin it states.
+reference (halving the step divides the error by about 4), the size of the error at the finer
+step, and the conservation of momentum and energy, each with the margin it states.
 
-Below 1 ms the errors stop shrinking, at about 3e-5 of the hub rate's range and 1e-3 of the modal
-coordinates' (the joint angle agrees to 1e-7). That floor is exudyn's own: its runs at 1 ms and at
-0.5 ms differ from each other by as much (4e-5 and 1.3e-3, measured), while over the first 0.2 s
-both formulations agree to 1e-5 of the modal amplitude. Generalized-alpha with index-3 joint
-constraints (whose conditioning grows as 1/h^2) and Newton's tolerance stop it converging there;
-neither a tighter Newton tolerance nor fewer solver restarts moved the floor.
+Measured (errors over their ranges, hub rate / modal coordinates, 20 s of the seed's wing on a free
+hinge): 2 ms 6.1e-5 / 4.4e-3, 1 ms 1.5e-5 / 1.1e-3, 0.5 ms 4.0e-6 / 2.7e-4, 0.25 ms 1.2e-6 / 6.8e-5,
+0.125 ms 5.2e-7 / 1.7e-5: the hub rate meets the issue's 1e-6 from about 0.2 ms on, the modal
+coordinates would at about 30 us. These runs hold their positions near exudyn's origin
+(assembly.exudyn_origin_I); with positions of 7e6 m the errors stopped shrinking at 1 ms (3e-5 and
+1e-3), the round-off of the index-3 joint constraints.
 """
 
 from __future__ import annotations
@@ -65,18 +65,17 @@ def errors_against_reference(data, joint):
 
 
 def test_flexible_wing_on_a_free_hinge_converges_to_the_reference():
-    """Measured, errors over their ranges (hub rate, joint angle, modes): at 4 ms 2.5e-4, 3e-7,
-    1.7e-2; at 2 ms 6.6e-5, 2.5e-7, 4.4e-3; at 1 ms 2.8e-5, 2.1e-7, 1.4e-3. From 4 to 2 ms the
-    integration error dominates and falls at second order (ratio 3.7 and 4.0; the test asks for
-    more than 3, order 1.6); the joint angle is within the issue's 1e-6 throughout."""
-    coarse, _ = errors_against_reference(free_floating([wing()], 0.004), "wing")
-    fine, rec = errors_against_reference(free_floating([wing()], 0.002), "wing")
+    """From 1 ms to 0.5 ms the error falls at second order (measured ratios 3.8 and 4.0; the test
+    asks for more than 3, order 1.6), to 4.0e-6 of the hub rate's range and 2.7e-4 of the modal
+    coordinates' (bounds 6e-6 and 4e-4); the joint angle is within the issue's 1e-6."""
+    coarse, _ = errors_against_reference(free_floating([wing()], 0.001), "wing")
+    fine, rec = errors_against_reference(free_floating([wing()], 0.0005), "wing")
     assert np.ptp(rec["sc/joint_angle_wing"]) > 0.01  # the hinge did turn
     for key in ("hub rate", "modes"):
         assert coarse[key] / fine[key] > 3.0, (key, coarse[key], fine[key])
     assert fine["joint angle"] < 1e-6
-    assert fine["hub rate"] < 1e-4
-    assert fine["modes"] < 6e-3
+    assert fine["hub rate"] < 6e-6
+    assert fine["modes"] < 4e-4
 
 
 def test_spring_hinge_with_a_flexible_wing_holds_momentum_and_energy():
@@ -145,3 +144,29 @@ def test_the_array_drive_scenario_turns_both_flexible_arrays_and_keeps_zero_mome
     q_end = rec["flexsat/q_IB"][-1]
     assert 2 * np.degrees(np.arcsin(-q_end[2])) > 0.3  # about y, against the arrays' +y
     assert np.max(np.abs(q_end[[1, 3]])) < 1e-9
+
+
+def test_a_jointed_spacecraft_in_orbit_reports_inertial_positions():
+    """The joints build holds positions relative to the first spacecraft's initial position
+    (exudyn's origin, assembly.exudyn_origin_I); the outputs are in I all the same. Reference: the
+    circular orbit r(t) = R (cos nt, sin nt, 0) of the system's centre of mass, n = sqrt(mu / R^3),
+    which the central body follows at the wing's offset (1500 kg hub, 24 kg wing about 3 m out: some
+    5 cm); 1 m would also admit generalized-alpha's orbit error at 10 ms (measured 2e-6 m).
+    Started at rest, the wing on its hinge feels only the tidal torque, of order mu/R^3 m d^2
+    (1e-4 N m): it must stay within 1e-3 rad. Pulled by its weight at the joint point instead of its
+    centre of mass it swung by a radian within 10 s (an error fixed with this test)."""
+    data = free_floating([wing("spring", stiffness_N_m_rad=500.0)], 0.01, duration=120.0,
+                         omega_deg_s=(0.0, 0.0, 0.0))
+    data["environment"] = {"gravity": {"model": "point_mass"}, "solar_radiation": {"shadow": "none"}}
+    data["spacecraft"][0]["orbit"] = {"type": "kepler", "semi_major_axis_km": 7000.0, "eccentricity": 0.0,
+                                      "inclination_deg": 0.0}
+    data["simulation"]["output_step_s"] = 1.0
+    scenario = scenario_from_dict(data)
+    built, rec = run_in_memory(scenario)
+    assert np.linalg.norm(built.spacecraft[0].origin_I) > 6.9e6  # the origin did move
+    mu, radius = built.planet.gm, 7.0e6
+    n = np.sqrt(mu / radius**3)
+    expected = radius * np.column_stack([np.cos(n * rec.t), np.sin(n * rec.t), np.zeros_like(rec.t)])
+    assert np.max(np.linalg.norm(rec["sc/position_I"] - expected, axis=1)) < 1.0
+    assert np.linalg.norm(rec["sc/position_I"][0] - expected[0]) < 1e-6  # the start is the orbit's own point
+    assert np.max(np.abs(rec["sc/joint_angle_wing"])) < 1e-3

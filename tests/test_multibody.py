@@ -329,6 +329,7 @@ def test_modal_invariants_reproduce_the_sums_over_the_grids():
     assert mass == pytest.approx(masses.sum(), rel=1e-14)
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the last samples' energies overflow, as they should
 def test_a_step_too_long_for_the_modes_stops_the_run_and_keeps_its_samples(tmp_path):
     """RK4 is stable up to omega h = 2.8: at h = 1 s the 2 Hz mode (omega h = 12.6) grows by 1e3
     or more per step and overflows within seconds; the run must then stop with a message instead of

@@ -13,13 +13,13 @@ Measured (this machine, exudyn 1.13.6, the seed 4.3 array on a hinge with a 100 
 torque-free, 20 s): rigid rotation holds the angular momentum to 2e-11 relative at a 10 ms step;
 with the hinge swinging, generalized-alpha (spectral radius 0.9) keeps it to 9e-7 at 10 ms and
 2e-7 at 5 ms (second order). The kinematic tree holds 1e-13 but takes rigid links only. Against
-the G-frame reference the error falls at second order down to about 1 ms (hub rate 3e-5, modal
-coordinates 1e-3 of their ranges, joint angle 1e-7); below that generalized-alpha with index-3
-joints stops converging (tests/test_jointed.py).
+the G-frame reference the error falls at second order (hub rate and modal coordinates 1.5e-5 and
+1.1e-3 of their ranges at 1 ms, 1.2e-6 and 6.8e-5 at 0.25 ms; joint angle 1e-7), with exudyn's
+origin at the spacecraft (:func:`ggncs_mb.assembly.exudyn_origin_I`; tests/test_jointed.py).
 
-Central gravity acts on each appendage at its node (a rigid one's centre of mass, a flexible
-one's joint point) with its whole mass: for a flexible one the tidal difference across it is left
-out, as it is for appendages sharing the central body's node.
+Central gravity acts on each appendage with its whole mass at its centre of mass (a flexible one's
+deformed centre of mass, spread over its grids by their masses): the tidal difference across it is
+left out, as it is for appendages sharing the central body's node.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from exudyn.utilities import (
     MarkerBodyRigid,
     MarkerNodePosition,
     MarkerNodeRigid,
+    MarkerSuperElementPosition,
     NodeGenericData,
     NodeRigidBodyEP,
     ObjectConnectorTorsionalSpringDamper,
@@ -156,8 +157,18 @@ def _spring_parameters(section: JointSection) -> tuple[float, float, float]:
 
 
 def gravity_marker(mbs: exu.MainSystem, appendage: JointedAppendage) -> int:
-    """Where the central gravity pulls an appendage: its node's origin (see the module's note)."""
-    return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
+    """Where the central gravity pulls an appendage: a rigid one at its node, its centre of mass; a
+    flexible one at its deformed centre of mass, the grids weighted by their masses, so that the
+    pull is distributed as the grids' weights are (uniform over the appendage). Pulled at its joint
+    point instead, the weight m g would turn it about its centre of mass (measured: a 24 kg wing
+    3 m out swung by a radian within 10 s in a 7000 km orbit)."""
+    if not appendage.flexible:
+        return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
+    masses = appendage.modeset.grid_masses
+    carrying = np.nonzero(masses > 0.0)[0]
+    return int(mbs.AddMarker(MarkerSuperElementPosition(
+        bodyNumber=appendage.body, meshNodeNumbers=carrying.tolist(),
+        weightingFactors=(masses[carrying] / masses[carrying].sum()).tolist())))
 
 
 @dataclass

@@ -143,6 +143,7 @@ class TreeSpacecraft:
     joint_force: np.ndarray = field(default_factory=lambda: np.zeros(0))
     layout: TreeLayout | None = None  # what the outputs' own forward kinematics needs
     base_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # C_FR, changed by a re-base
+    origin_I: np.ndarray = field(default_factory=lambda: np.zeros(3))  # exudyn's origin in I (assembly)
     _references: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     def references(self) -> tuple[np.ndarray, np.ndarray]:
@@ -159,7 +160,7 @@ class TreeSpacecraft:
 
     def com_state(self, mbs: exu.MainSystem) -> tuple[np.ndarray, np.ndarray]:
         """Position and velocity of the spacecraft's centre of mass C in I."""
-        return (np.asarray(mbs.GetNodeOutput(self.com_node, _ovt.Position)),
+        return (np.asarray(mbs.GetNodeOutput(self.com_node, _ovt.Position)) + self.origin_I,
                 np.asarray(mbs.GetNodeOutput(self.com_node, _ovt.Velocity)))
 
     def link_states(self, mbs: exu.MainSystem) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
