@@ -21,9 +21,10 @@ from .bodies.appendages import (
     add_flexible_appendage,
     add_rigid_appendage,
     joint_rotation,
+    mass_centre_marker,
 )
 from .bodies.applied_loads import StepTorque
-from .bodies.central_gravity import CentralGravityItems, add_central_gravity
+from .bodies.central_gravity import CentralGravityItems, add_central_gravity, add_point_mass_gravity
 from .bodies.gyrostat_wheels import GyrostatWheels, add_gyrostat_wheels, wheel_rigid_parts
 from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_held_load_on_tree
 from .bodies.joint_control import JointControl
@@ -222,12 +223,9 @@ def build(scenario: Scenario) -> BuiltSystem:
                       for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, hub_com_G)]
             gyrostat = add_gyrostat_wheels(mbs, body.body, body.node, planet_ground, vehicle, instance, omega_B,
                                            min(0.1, scenario.simulation.output_step_s))
-        total_mass = body.mass + sum(a.mass for a in rigid) + sum(a.modeset.total_mass for a in flexible)
         gravity_items = None
         if gravity is not None:
-            # The central gravity acts on the whole spacecraft's mass at the central body's centre of
-            # mass: the tidal difference across the appendages (1e-7 of g over 10 m in LEO) is left out.
-            gravity_items = add_central_gravity(mbs, planet_marker, body.marker, total_mass, gravity)
+            gravity_items = add_node_gravity(mbs, planet_marker, body, rigid, flexible, gravity)
             keep_alive += gravity_items.keep_alive
             for appendage in jointed:
                 keep_alive += add_central_gravity(mbs, planet_marker, gravity_marker(mbs, appendage), appendage.mass,
@@ -249,6 +247,38 @@ def build(scenario: Scenario) -> BuiltSystem:
                                         onboard_sun(epoch, planet))
     return BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
                        ephemeris, probe, keep_alive)
+
+
+def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItems,
+                     rigid: list[RigidAppendageItems], flexible: list[FlexibleAppendageItems],
+                     gravity: PointMassGravity | ZonalGravity) -> CentralGravityItems:
+    """The central gravity on a central body and the appendages sharing its node: the point-mass
+    pull on each part at its own centre of mass (a flexible one's spread over its grids by their
+    masses), so that the weights add no torque about the system's centre of mass; the zonal terms
+    (1e-3 of the pull in LEO) on the whole mass at the undeformed system centre of mass. The tidal
+    difference across the spacecraft (1e-7 of g over 10 m in LEO) is left out. Measured, with the
+    whole weight at the central body's centre of mass instead: a 1000 kg hub with a 50 kg panel
+    3.5 m out hung from it as a pendulum, locked to the radial direction in a 7000 km orbit."""
+    items = add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity)
+    if not (rigid or flexible):
+        return items
+    parts = [(hub.mass, np.zeros(3))]
+    for app in rigid:
+        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
+        items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
+        parts.append((app.mass, app.com_B))
+    for app in flexible:
+        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses)
+        items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
+        masses = app.modeset.grid_masses
+        parts.append((app.modeset.total_mass, masses @ app.positions_B / masses.sum()))
+    if items.zonal is not None:  # moved to the system's centre of mass, with the whole mass
+        total = sum(m for m, _ in parts)
+        com_B = sum(m * c for m, c in parts) / total
+        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub.body, localPosition=com_B.tolist()))
+        mbs.SetObjectParameter(items.zonal, "markerNumbers", [planet_marker, int(marker)])
+        mbs.SetObjectParameter(items.zonal, "stiffness", [float(total), 0.0, 0.0])
+    return items
 
 
 def exudyn_origin_I(scenario: Scenario, gm: float) -> np.ndarray:

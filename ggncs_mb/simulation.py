@@ -284,7 +284,8 @@ class Simulation:
                 if mass != sc.mass:
                     set_rigid_body_mass(mbs, sc.body.body, mass, inertia)
                     if sc.gravity is not None:
-                        sc.gravity.set_mass(mbs, sc.total_mass - sc.mass + mass)
+                        # the central body's own pull, and the zonal terms' on the whole spacecraft
+                        sc.gravity.set_mass(mbs, mass, zonal_mass=sc.total_mass - sc.mass + mass)
                     sc.mass, sc.inertia_B = mass, inertia
 
     def update_controls(self, t: float, due: NDArray[np.bool_]) -> None:

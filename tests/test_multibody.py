@@ -346,3 +346,39 @@ def test_a_step_too_long_for_the_modes_stops_the_run_and_keeps_its_samples(tmp_p
         Simulation(build(scenario)).run(recorder, progress=False)
     assert 1 < len(recorder.t) < 400
     assert np.isfinite(recorder["sat/modal_wing_plus_y"]).all()
+
+
+def test_an_asymmetric_spacecraft_in_orbit_feels_only_the_gravity_gradient():
+    """A 50 kg panel 3.5 m out on one side of a 1000 kg hub (node build), inertially at rest in a
+    circular 7000 km orbit. Each part is pulled at its own centre of mass, so what turns the
+    spacecraft is the gravity gradient across the parts' offsets: in the orbit plane
+    I_zz theta'' = 3 n^2 dI sin(nt - theta) cos(nt - theta), dI = sum m x^2 of the parts about the
+    system's centre of mass (the parts' own inertias are the separate gravity-gradient perturbation,
+    not turned on here), integrated by scipy as the reference. The quadrupole formula errs by
+    rho / R ~ 1e-6, DOPRI5 at 1e-12 by less (measured 1e-6 of the rate reached; bound 1e-5). RK4
+    at 10 ms measured 4e-4: the rate is the small difference of the weight's and the inertial
+    torques (1e3 N m each) about the hub's node, off the system's centre of mass. The whole weight
+    pulled at the hub's centre instead made a pendulum of it, locked to the radial direction (rate
+    n = 1e-3 rad/s within a minute)."""
+    from scipy.integrate import solve_ivp
+
+    panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {"type": "fixed", "position_G_m": [1.5, 0, 0]}}
+    scenario = make_scenario(
+        environment={"gravity": {"model": "point_mass"}, "solar_radiation": {"shadow": "none"}},
+        vehicles={"v": {"body": {"mass_kg": 1000.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]},
+                        "appendages": [panel]}},
+        spacecraft=[{"name": "sc", "vehicle": "v", "orbit": {"type": "kepler", "semi_major_axis_km": 7000.0,
+                                                              "eccentricity": 0.0, "inclination_deg": 0.0}}],
+        simulation={"duration_s": 300.0, "solver": "dopri5", "relative_tolerance": 1e-12,
+                    "absolute_tolerance": 1e-12, "output_step_s": 10.0})
+    built, rec = run_in_memory(scenario)
+    n = np.sqrt(built.planet.gm / 7.0e6**3)
+    x_com = 50.0 * 3.5 / 1050.0
+    d_inertia = 1000.0 * x_com**2 + 50.0 * (3.5 - x_com) ** 2
+    i_zz = 1000.0 + 66.667 + d_inertia
+    reference = solve_ivp(lambda t, y: [y[1], 1.5 * n**2 * d_inertia / i_zz * np.sin(2.0 * (n * t - y[0]))],
+                          (0.0, 300.0), [0.0, 0.0], t_eval=rec.t, rtol=1e-11, atol=1e-14)
+    omega_z = rec["sc/omega_B"][:, 2]
+    assert np.max(np.abs(rec["sc/omega_B"][:, :2])) < 1e-12  # the motion stays in the orbit plane
+    np.testing.assert_allclose(omega_z, reference.y[1], atol=1e-5 * np.max(np.abs(reference.y[1])))

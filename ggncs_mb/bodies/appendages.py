@@ -23,7 +23,13 @@ import exudyn as exu
 import numpy as np
 import scipy.sparse as sp
 from exudyn.FEM import ObjectFFRFreducedOrderInterface
-from exudyn.utilities import NodeGenericODE2, ObjectFFRFreducedOrder, ObjectRigidBody, VObjectFFRFreducedOrder
+from exudyn.utilities import (
+    MarkerSuperElementPosition,
+    NodeGenericODE2,
+    ObjectFFRFreducedOrder,
+    ObjectRigidBody,
+    VObjectFFRFreducedOrder,
+)
 
 from ..flexible.modeset import ModeSet
 
@@ -150,3 +156,12 @@ def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: M
     mass_matrix = np.asarray(cms.massMatrixReduced, dtype=float)
     return FlexibleAppendageItems(name, int(body), int(modal_node), modeset, positions_B, shapes_B, stiffness,
                                   damping, mass_matrix, tuple(output_grids))
+
+
+def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, grid_masses: np.ndarray) -> int:
+    """A position marker at an FFRF body's deformed centre of mass: its grids weighted by their
+    masses, so that a force on it is spread over the grids as their weights are (a uniform field)."""
+    carrying = np.nonzero(grid_masses > 0.0)[0]
+    weights = grid_masses[carrying] / grid_masses[carrying].sum()
+    return int(mbs.AddMarker(MarkerSuperElementPosition(bodyNumber=ffrf_body, meshNodeNumbers=carrying.tolist(),
+                                                        weightingFactors=weights.tolist())))

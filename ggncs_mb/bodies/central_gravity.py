@@ -28,16 +28,23 @@ class CentralGravityItems:
     keep_alive: list[Any] = field(default_factory=list)  # the symbolic expression trees
     zonal: int | None = None
 
-    def set_mass(self, mbs: exu.MainSystem, mass: float) -> None:
-        """The attracted body's mass changed (a burn): its gravity follows."""
+    def set_mass(self, mbs: exu.MainSystem, mass: float, zonal_mass: float | None = None) -> None:
+        """The attracted body's mass changed (a burn): its gravity follows (``zonal_mass``: the
+        mass the zonal terms pull, when that is not ``mass``)."""
         mbs.SetObjectParameter(self.objects[0], "mass1", float(mass))
         if self.zonal is not None:
-            mbs.SetObjectParameter(self.zonal, "stiffness", [float(mass), 0.0, 0.0])
+            zonal = mass if zonal_mass is None else zonal_mass
+            mbs.SetObjectParameter(self.zonal, "stiffness", [float(zonal), 0.0, 0.0])
 
 
 def add_central_gravity(mbs: exu.MainSystem, planet_marker: int, body_marker: int, body_mass: float,
-                        gravity: PointMassGravity | ZonalGravity) -> CentralGravityItems:
-    """Attract the body (through its centre-of-mass marker) to the planet at the origin of I."""
+                        gravity: PointMassGravity | ZonalGravity, zonal_marker: int | None = None,
+                        zonal_mass: float | None = None) -> CentralGravityItems:
+    """Attract the body (through its centre-of-mass marker) to the planet's centre (``planet_marker``).
+    The zonal terms pull ``zonal_mass`` at ``zonal_marker`` when these are given (a spacecraft
+    whose parts each get their own point-mass pull, :func:`add_point_mass_gravity`)."""
+    zonal_marker = body_marker if zonal_marker is None else zonal_marker
+    zonal_mass = body_mass if zonal_mass is None else zonal_mass
     point = mbs.AddObject(ObjectConnectorGravity(
         markerNumbers=[planet_marker, body_marker],
         mass0=gravity.mu / _G, mass1=body_mass, gravitationalConstant=_G))
@@ -58,9 +65,16 @@ def add_central_gravity(mbs: exu.MainSystem, planet_marker: int, body_marker: in
         symbolic = CreateSymbolicUserFunction(mbs, zonal_force, "springForceUserFunction",
                                               itemTypeName="ObjectConnectorCartesianSpringDamper")
         zonal = mbs.AddObject(CartesianSpringDamper(
-            markerNumbers=[planet_marker, body_marker], stiffness=[body_mass, 0.0, 0.0],
+            markerNumbers=[planet_marker, zonal_marker], stiffness=[zonal_mass, 0.0, 0.0],
             springForceUserFunction=symbolic))
         items.objects.append(zonal)
         items.zonal = int(zonal)
         items.keep_alive.append(symbolic)
     return items
+
+
+def add_point_mass_gravity(mbs: exu.MainSystem, planet_marker: int, marker: int, mass: float,
+                           gravity: PointMassGravity | ZonalGravity) -> int:
+    """The point-mass pull alone on ``mass`` at ``marker`` (a part of a spacecraft at its centre of mass)."""
+    return int(mbs.AddObject(ObjectConnectorGravity(markerNumbers=[planet_marker, marker], mass0=gravity.mu / _G,
+                                                    mass1=float(mass), gravitationalConstant=_G)))

@@ -33,7 +33,6 @@ from exudyn.utilities import (
     MarkerBodyRigid,
     MarkerNodePosition,
     MarkerNodeRigid,
-    MarkerSuperElementPosition,
     NodeGenericData,
     NodeRigidBodyEP,
     ObjectConnectorTorsionalSpringDamper,
@@ -45,7 +44,7 @@ from exudyn.utilities import (
 from ..flexible.modeset import ModeSet
 from ..frames.rotation import cross3
 from ..scenario.schema import JointSection
-from .appendages import add_ffrf_body, joint_rotation
+from .appendages import add_ffrf_body, joint_rotation, mass_centre_marker
 from .kinematic_tree import drive_reference
 
 _ovt = exu.OutputVariableType
@@ -164,11 +163,7 @@ def gravity_marker(mbs: exu.MainSystem, appendage: JointedAppendage) -> int:
     3 m out swung by a radian within 10 s in a 7000 km orbit)."""
     if not appendage.flexible:
         return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
-    masses = appendage.modeset.grid_masses
-    carrying = np.nonzero(masses > 0.0)[0]
-    return int(mbs.AddMarker(MarkerSuperElementPosition(
-        bodyNumber=appendage.body, meshNodeNumbers=carrying.tolist(),
-        weightingFactors=(masses[carrying] / masses[carrying].sum()).tolist())))
+    return mass_centre_marker(mbs, appendage.body, appendage.modeset.grid_masses)
 
 
 @dataclass
