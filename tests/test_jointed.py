@@ -170,3 +170,23 @@ def test_a_jointed_spacecraft_in_orbit_reports_inertial_positions():
     assert np.max(np.linalg.norm(rec["sc/position_I"] - expected, axis=1)) < 1.0
     assert np.linalg.norm(rec["sc/position_I"][0] - expected[0]) < 1e-6  # the start is the orbit's own point
     assert np.max(np.abs(rec["sc/joint_angle_wing"])) < 1e-3
+
+
+def test_validate_covers_the_joints_build_and_reports_its_second_order_error():
+    """`ggncs validate` on a flexible wing released from a spring preload of 5 deg (joints build,
+    generalized-alpha at 1 ms, 5 s). At the start exudyn's build and the reference agree to round-off
+    (system inertia to 1e-9, the coupled frequencies with exudyn's constraints projected out to
+    1e-6); the histories carry generalized-alpha's second-order error: measured 3.5e-4 (hub rate),
+    4.8e-4 (joint angle) and 1.1e-2 (modes, the release excites the 12.8 Hz mode) at 1 ms, a quarter
+    of that at 0.5 ms. Validate marks those rows failed against the issue's 1e-6, as it must."""
+    from validation.compare import compare
+
+    data = free_floating([wing("spring", stiffness_N_m_rad=100.0, angle_deg=5.0)], 0.001, duration=5.0,
+                         omega_deg_s=(0.0, 0.0, 0.0))
+    results = {r.name: r for r in compare(scenario_from_dict(data))[0]}
+    assert results["system inertia at the start"].passed
+    assert results["coupled eigenfrequencies"].passed
+    assert results["central body angular rate history"].error < 7e-4
+    assert results["joint wing angle history"].error < 1e-3
+    assert results["modal coordinates of wing"].error < 2e-2
+    assert not results["modal coordinates of wing"].passed

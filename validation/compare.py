@@ -16,8 +16,10 @@ tolerance:
 Like is compared with like: exudyn's FFRF body holds translational grid motion only, so the
 reference is run with ``translational_only`` too; the same reference with the grids' rotational
 inertias and rotational mode components is reported beside, as the size of what the FFRF body
-leaves out. Only appendages on fixed or locked joints are compared (the only ones the exudyn
-builder makes today).
+leaves out. A spacecraft with moving joints or wheels is compared for the build it has: the
+kinematic tree (rigid appendages), the joints build (flexible appendages on moving joints) or the
+central body as a gyrostat (wheels beside flexible appendages); see the functions below for what
+each comparison holds.
 """
 
 from __future__ import annotations
@@ -133,13 +135,6 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     if (instance.attitude.frame != "inertial" or any(x != 0.0 for x in instance.attitude.q_IB_si[1:])
             or any(instance.attitude.omega_B_deg_s)):
         raise ValueError("validate starts both formulations at rest in the identity attitude")
-    vehicle = scenario.vehicle_of(instance)
-    if vehicle.wheels and not vehicle.is_tree:
-        raise ValueError("validate does not yet cover wheels beside flexible appendages (the central body as a "
-                         "gyrostat); tests/test_gyrostat.py compares that build with the reference")
-    if vehicle.build_kind == "joints":
-        raise ValueError("validate does not yet cover a flexible appendage on a moving joint (built with revolute "
-                         "joints, generalized-alpha); tests/test_jointed.py compares that build with the reference")
     scenario = scenario.model_copy(deep=True)
     if duration is not None:
         scenario.simulation.duration_s = duration
@@ -151,6 +146,8 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
     if sc.tree is not None:
         return compare_tree(scenario, built, model, data), data
+    if sc.jointed or sc.gyrostat is not None:
+        return compare_joints_and_gyrostat(scenario, built, model, data), data
     model_rot = gframe.GFrameModel(reference_spacecraft(scenario, translational=False))
     x0 = model.initial_state()
 
@@ -283,6 +280,75 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
         if np.any(h[0]):
             results.append(Comparison("angular momentum (exudyn, torque-free)", float(
                 np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0])), 1e-9, "largest relative change"))
+    return results
+
+
+def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameModel, data: dict) -> list[Comparison]:
+    """A spacecraft built with joints (appendages on moving joints, generalized-alpha) or with its
+    wheels as a gyrostat, against the reference: system inertia and coupled frequencies at the
+    start (exudyn projects its joint constraints out with an SVD), histories of the hub rate, joint
+    angles, wheel speeds and every modal coordinate, and the angular momentum of a torque-free run.
+    Generalized-alpha is second-order accurate: at the steps a study uses the histories stay above
+    1e-6 (tests/test_jointed.py gives the errors against the step), and the report says so."""
+    from ggncs_mb.assembly import _spin_inertia
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.simulation import Simulation
+
+    sc = built.spacecraft[0]
+    vehicle = scenario.vehicle_of(scenario.spacecraft[0])
+    speeds = {w.name: w.speed_rpm * np.pi / 30 for w in vehicle.wheels}
+    rates = {a.name: np.radians(a.joint.rate_deg_s) for a in vehicle.appendages if a.joint.moves}
+    x0 = model.initial_state(wheel_speed=speeds, theta_dot=rates)
+    props = model.mass_properties(x0)
+    inertia = props["inertia_G"][[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    recorder = MemoryRecorder()
+    Simulation(built).run(recorder, progress=False)
+    t = recorder.t
+    ref = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=t).x]
+    spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]  # the wheels' spin, left out of the channel
+    results = [Comparison("system inertia at the start", float(np.max(np.abs(
+        recorder[f"{sc.name}/system_inertia_G"][0] + spin - inertia)) / np.max(np.abs(inertia))), 1e-9,
+        "largest component difference, relative to the largest")]
+
+    f_ref = np.sort(model.eigenfrequencies(x0))
+    f_ref = f_ref[f_ref > 1e-6]
+    if f_ref.size:
+        values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False,
+                                                             useAbsoluteValues=True)[0])
+        f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))[-f_ref.size:]
+        results.append(Comparison("coupled eigenfrequencies", float(np.max(np.abs(f_exu - f_ref) / f_ref)), 1e-6,
+                                  f"{f_ref.size} frequencies, {f_ref.min():.4g}-{f_ref.max():.4g} Hz"))
+
+    step = scenario.simulation.step_s or scenario.simulation.output_step_s
+    order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this" if sc.jointed
+                  else "largest difference over the run, relative to the largest range")
+
+    def history(name: str, exu_values, ref_values) -> Comparison:
+        span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
+        return Comparison(name, float(np.max(np.abs(exu_values - ref_values))) / span, 1e-6, order_note)
+
+    omega_ref = np.array([s.omega_G for s in ref])
+    results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref))
+    data["omega"] = (t, recorder[f"{sc.name}/omega_B"], omega_ref)
+    data["frequencies"] = ([], [], [])
+    modal = {}
+    for app in sc.jointed:
+        results.append(history(f"joint {app.name} angle history", recorder[f"{sc.name}/joint_angle_{app.name}"][:, 0],
+                               np.array([s.theta[app.name] for s in ref])))
+    for name in speeds:
+        results.append(history(f"wheel {name} speed history", recorder[f"{sc.name}/wheel_speed_{name}"][:, 0],
+                               np.array([s.wheel_speed[name] for s in ref])))
+    for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
+        eta_exu = recorder[f"{sc.name}/modal_{app.name}"]
+        eta_ref = np.array([s.eta[app.name] for s in ref])
+        modal[app.name] = (eta_exu, eta_ref)
+        results.append(history(f"modal coordinates of {app.name}", eta_exu, eta_ref))
+    data["modal"] = (t, modal)
+    h = recorder[f"{sc.name}/angular_momentum_I"]
+    external = any(load.type == "step_torque" for load in scenario.spacecraft[0].loads)  # wheel motors are internal
+    if not external and np.linalg.norm(h[0]) > 0:
+        results.append(Comparison("angular momentum (exudyn, torque-free)", float(
+            np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0])), 1e-9, "largest relative change"))
     return results
 
 
