@@ -8,8 +8,9 @@ step, and the conservation of momentum and energy, each with the margin it state
 
 Measured (errors over their ranges, hub rate / modal coordinates, 20 s of the seed's wing on a free
 hinge): 2 ms 6.1e-5 / 4.4e-3, 1 ms 1.5e-5 / 1.1e-3, 0.5 ms 4.0e-6 / 2.7e-4, 0.25 ms 1.2e-6 / 6.8e-5,
-0.125 ms 5.2e-7 / 1.7e-5: the hub rate meets the issue's 1e-6 from about 0.2 ms on, the modal
-coordinates would at about 30 us. These runs hold their positions near exudyn's origin
+0.125 ms 5.2e-7 / 1.7e-5, 62.5 us 1.8e-7 / 4.7e-6, 25 us 2.2e-8 / 6.5e-7: the hub rate meets the
+issue's 1e-6 from about 0.2 ms on, the modal coordinates from about 30 us (tested at 25 us). These
+runs hold their positions near exudyn's origin
 (assembly.exudyn_origin_I); with positions of 7e6 m the errors stopped shrinking at 1 ms (3e-5 and
 1e-3), the round-off of the index-3 joint constraints.
 """
@@ -190,3 +191,14 @@ def test_validate_covers_the_joints_build_and_reports_its_second_order_error():
     assert results["joint wing angle history"].error < 1e-3
     assert results["modal coordinates of wing"].error < 2e-2
     assert not results["modal coordinates of wing"].passed
+
+
+def test_at_25_microseconds_the_joints_build_meets_the_issues_bound():
+    """The issue's 1e-6 of the range for hub rate and modal coordinates over 20 s, reached by the
+    joints build at a 25 us step (800,000 generalized-alpha steps, some 40 s here). Measured: hub rate
+    2.2e-8, modal coordinates 6.5e-7, on the second-order line of the errors at coarser steps (the
+    module's docstring)."""
+    errors, _ = errors_against_reference(free_floating([wing()], 2.5e-5), "wing")
+    assert errors["hub rate"] < 1e-6
+    assert errors["modes"] < 1e-6
+    assert errors["joint angle"] < 1e-6

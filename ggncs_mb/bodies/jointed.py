@@ -14,8 +14,9 @@ torque-free, 20 s): rigid rotation holds the angular momentum to 2e-11 relative 
 with the hinge swinging, generalized-alpha (spectral radius 0.9) keeps it to 9e-7 at 10 ms and
 2e-7 at 5 ms (second order). The kinematic tree holds 1e-13 but takes rigid links only. Against
 the G-frame reference the error falls at second order (hub rate and modal coordinates 1.5e-5 and
-1.1e-3 of their ranges at 1 ms, 1.2e-6 and 6.8e-5 at 0.25 ms; joint angle 1e-7), with exudyn's
-origin at the spacecraft (:func:`ggncs_mb.assembly.exudyn_origin_I`; tests/test_jointed.py).
+1.1e-3 of their ranges at 1 ms, 1.2e-6 and 6.8e-5 at 0.25 ms, 2e-8 and 6.5e-7 at 25 us; joint
+angle 1e-7), with exudyn's origin at the spacecraft (:func:`ggncs_mb.assembly.exudyn_origin_I`;
+tests/test_jointed.py).
 
 Central gravity acts on each appendage with its whole mass at its centre of mass (a flexible one's
 deformed centre of mass, spread over its grids by their masses): the tidal difference across it is
