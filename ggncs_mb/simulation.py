@@ -6,7 +6,10 @@ schedule is the union of the output instants and the update instants of every he
 environment perturbation at its own interval). Between two instants nothing of Python is called:
 at an update instant the due perturbations are evaluated on the true state and their force and
 torque are set into exudyn's built-in loads, which hold them until the next update (zero-order
-hold); at an output instant the channels are read and appended to the results.
+hold); at an output instant the channels are read: the state, environment, load and avionics
+channels at once, and for the multi-body and geodetic channels only what they are derived from
+(coordinates, rates, references), derived per batch of :data:`OUTPUT_BATCH` samples with numpy and
+then appended to the results (also when the run stops early).
 
 Ctrl-C ends the run after the current output interval; what was computed stays in the results
 file, whose status then says 'interrupted'. During a run SIGINT only raises a flag that the loop
