@@ -230,7 +230,10 @@ def build(scenario: Scenario) -> BuiltSystem:
             for appendage in jointed:
                 keep_alive += add_central_gravity(mbs, planet_marker, gravity_marker(mbs, appendage), appendage.mass,
                                                   gravity).keep_alive
-        held = [add_held_load(mbs, body.body, p) for p in loads]
+        # field forces at the centre of mass of the central body and the appendages on its node; in
+        # the joints build the moving appendages' share acts there too (left out: its lever arm)
+        system_com_B = node_system_com_B(body, rigid, flexible)[1]
+        held = [add_held_load(mbs, body.body, p, system_com_B) for p in loads]
         actuator_load = add_actuator_load(mbs, body.body, body.body) if _has_avionics(vehicle, instance) else None
         drives = JointedDrives(jointed) if any(a.section.state == "driven" for a in jointed) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
@@ -262,23 +265,30 @@ def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItem
     items = add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity)
     if not (rigid or flexible):
         return items
-    parts = [(hub.mass, np.zeros(3))]
     for app in rigid:
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
-        parts.append((app.mass, app.com_B))
     for app in flexible:
         marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses)
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
-        masses = app.modeset.grid_masses
-        parts.append((app.modeset.total_mass, masses @ app.positions_B / masses.sum()))
     if items.zonal is not None:  # moved to the system's centre of mass, with the whole mass
-        total = sum(m for m, _ in parts)
-        com_B = sum(m * c for m, c in parts) / total
+        total, com_B = node_system_com_B(hub, rigid, flexible)
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub.body, localPosition=com_B.tolist()))
         mbs.SetObjectParameter(items.zonal, "markerNumbers", [planet_marker, int(marker)])
         mbs.SetObjectParameter(items.zonal, "stiffness", [float(total), 0.0, 0.0])
     return items
+
+
+def node_system_com_B(hub: RigidBodyItems, rigid: list[RigidAppendageItems],
+                      flexible: list[FlexibleAppendageItems]) -> tuple[float, np.ndarray]:
+    """Mass (kg) and undeformed centre of mass (m, from the central body's, in B) of a central body
+    with the appendages on its node."""
+    parts = [(hub.mass, np.zeros(3))] + [(app.mass, app.com_B) for app in rigid]
+    for app in flexible:
+        masses = app.modeset.grid_masses
+        parts.append((app.modeset.total_mass, masses @ app.positions_B / masses.sum()))
+    total = sum(m for m, _ in parts)
+    return float(total), sum(m * c for m, c in parts) / total
 
 
 def exudyn_origin_I(scenario: Scenario, gm: float) -> np.ndarray:

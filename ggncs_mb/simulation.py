@@ -20,6 +20,7 @@ as a SystemError from inside it.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import signal
 import threading
@@ -35,6 +36,7 @@ from tqdm import tqdm
 
 from .assembly import BuiltSpacecraft, BuiltSystem
 from .avionics_outputs import avionics_channels, avionics_sample, make_truth
+from .bodies.held_loads import acts_on_mass
 from .bodies.rigid import set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
@@ -116,6 +118,20 @@ def output_times(duration: float, step: float) -> NDArray[np.float64]:
     return times
 
 
+def appendage_own_inertia_B(sc: BuiltSpacecraft) -> NDArray[np.float64]:
+    """Sum of the inertias (kg m^2, B) of the appendages on the central body's node, each about its
+    own centre of mass (a flexible one undeformed)."""
+    total = np.zeros((3, 3))
+    for app in sc.rigid_appendages:
+        total += app.inertia_cm_B
+    for app in sc.flexible_appendages:
+        masses = app.modeset.grid_masses
+        d = app.positions_B - masses @ app.positions_B / masses.sum()
+        total += np.einsum("n,nij->ij", masses, np.einsum("ni,ni->n", d, d)[:, None, None] * np.eye(3)
+                           - np.einsum("ni,nj->nij", d, d))
+    return total
+
+
 def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     """exudyn settings of one output interval (the run moves the end time along)."""
     settings = exu.SimulationSettings()
@@ -184,6 +200,7 @@ class Simulation:
         self.controls = [control for sc in built.spacecraft for control in (sc.joint_control, sc.gyrostat)
                          if control is not None]
         self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
+        self._appendage_own_inertia = {sc.name: appendage_own_inertia_B(sc) for sc in built.spacecraft}
         # channel groups captured at each output and derived per batch (see flexible_outputs.py)
         self.batched: list[tuple[BuiltSpacecraft, NodeBuildOutputs | TreeOutputs | GeodeticOutputs]] = []
         for sc in built.spacecraft:
@@ -225,15 +242,16 @@ class Simulation:
 
     def body_state(self, sc: BuiltSpacecraft) -> BodyState:
         mbs = self.built.mbs
+        # the mass is the whole spacecraft's: the field forces (third bodies, harmonics) pull all of it
         if sc.tree is not None:
-            return BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
+            return BodyState(*sc.tree.hub_state(mbs), sc.total_mass, sc.inertia_B)
         ovt = exu.OutputVariableType
         node = sc.body.node
         return BodyState(np.asarray(mbs.GetNodeOutput(node, ovt.Position)) + sc.origin_I,
                          np.asarray(mbs.GetNodeOutput(node, ovt.Velocity)),
                          np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)).reshape(3, 3),
                          np.asarray(mbs.GetNodeOutput(node, ovt.AngularVelocityLocal)),
-                         sc.mass, sc.inertia_B)
+                         sc.total_mass, sc.inertia_B)
 
     def context(self, t: float) -> EnvironmentContext:
         b = self.built
@@ -246,17 +264,31 @@ class Simulation:
             if not due[k]:
                 continue
             if sc.name not in states:
-                states[sc.name] = self.body_state(sc)
+                states[sc.name] = dataclasses.replace(self.body_state(sc), inertia_B=self.gradient_inertia_B(sc))
             force_I, torque_B = load.perturbation.evaluate(ctx, states[sc.name])
             load.set(self.built.mbs, force_I, torque_B)
         for sc in self.built.spacecraft:
             if sc.tree is not None and sc.name in states:
                 self.push_tree_loads(sc)
 
+    def gradient_inertia_B(self, sc: BuiltSpacecraft) -> NDArray[np.float64]:
+        """The inertia (kg m^2, B) the gravity-gradient torque takes. Node and joints builds: every
+        part already feels the central pull at its own centre of mass, which makes the gradient
+        torque of their offsets; the perturbation adds that of each part's own inertia about its
+        centre (the moving appendages' own left out). Tree: the pull is on the centre of mass alone,
+        so the torque takes the whole system's inertia about it at the current joint angles."""
+        if sc.tree is not None:
+            outputs = TreeOutputs(sc)
+            xx, yy, zz, xy, xz, yz = outputs.derive([outputs.capture(self.built.mbs, self.body_state(sc))])[
+                "system_inertia_G"][0]
+            return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        return sc.inertia_B + self._appendage_own_inertia[sc.name]
+
     def push_tree_loads(self, sc: BuiltSpacecraft) -> None:
         """The sums of a tree spacecraft's held loads (environment and actuators) into its tree."""
         loads = sc.held_loads + ([sc.actuator_load] if sc.actuator_load is not None else [])
-        sc.tree.set_held_loads(self.built.mbs, sum((load.force_I for load in loads), np.zeros(3)),
+        surface = [load for load in loads if not acts_on_mass(load.perturbation)]
+        sc.tree.set_held_loads(self.built.mbs, sum((load.force_I for load in surface), np.zeros(3)),
                                sum((load.torque_B for load in loads), np.zeros(3)))
 
     def update_avionics(self, t: float, due: NDArray[np.bool_], ctx: EnvironmentContext) -> None:

@@ -348,24 +348,32 @@ def test_a_step_too_long_for_the_modes_stops_the_run_and_keeps_its_samples(tmp_p
     assert np.isfinite(recorder["sat/modal_wing_plus_y"]).all()
 
 
-def test_an_asymmetric_spacecraft_in_orbit_feels_only_the_gravity_gradient():
-    """A 50 kg panel 3.5 m out on one side of a 1000 kg hub (node build), inertially at rest in a
-    circular 7000 km orbit. Each part is pulled at its own centre of mass, so what turns the
-    spacecraft is the gravity gradient across the parts' offsets: in the orbit plane
-    I_zz theta'' = 3 n^2 dI sin(nt - theta) cos(nt - theta), dI = sum m x^2 of the parts about the
-    system's centre of mass (the parts' own inertias are the separate gravity-gradient perturbation,
-    not turned on here), integrated by scipy as the reference. The quadrupole formula errs by
-    rho / R ~ 1e-6, DOPRI5 at 1e-12 by less (measured 1e-6 of the rate reached; bound 1e-5). RK4
-    at 10 ms measured 4e-4: the rate is the small difference of the weight's and the inertial
-    torques (1e3 N m each) about the hub's node, off the system's centre of mass. The whole weight
-    pulled at the hub's centre instead made a pendulum of it, locked to the radial direction (rate
-    n = 1e-3 rad/s within a minute)."""
+@pytest.mark.parametrize(("joint", "gradient_torque"), [
+    ({"type": "fixed"}, False),
+    ({"type": "fixed"}, True),
+    ({"type": "revolute", "state": "spring", "stiffness_N_m_rad": 1.0e6}, True),  # the kinematic tree
+])
+def test_an_asymmetric_spacecraft_in_orbit_feels_only_the_gravity_gradient(joint, gradient_torque):
+    """A 50 kg panel 3.5 m out on one side of a 1000 kg hub, inertially at rest in a circular
+    7000 km orbit. In the orbit plane I_zz theta'' = 3 n^2 dI sin(nt - theta) cos(nt - theta),
+    integrated by scipy as the reference, with dI = I_yy - I_xx about the system's centre of mass:
+    - node build, gravity-gradient perturbation off: each part is pulled at its own centre of mass,
+      so only the parts' offsets turn it (dI = sum m x^2 = 583 kg m^2);
+    - node build with the perturbation on: it adds the parts' own inertias (dI = 750 kg m^2);
+    - kinematic tree (a stiff spring hinge) with it on: the tree's pull is on the centre of mass
+      alone and the perturbation takes the whole system's inertia (dI = 750 kg m^2).
+    The quadrupole formula errs by rho / R ~ 1e-6, DOPRI5 at 1e-12 by less; the perturbation is held
+    over its 0.05 s interval. Measured: 9e-7, 2e-5 and 2e-4 of the rate reached (the tree's hinge
+    gives a little); bounds 1e-5 without the held perturbation, 1e-3 with it.
+    The whole weight pulled at the hub's centre instead made a pendulum of the node build, locked to
+    the radial direction (rate n = 1e-3 rad/s within a minute)."""
     from scipy.integrate import solve_ivp
 
     panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
-             "center_of_mass_A_m": [2.0, 0, 0], "joint": {"type": "fixed", "position_G_m": [1.5, 0, 0]}}
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {**joint, "position_G_m": [1.5, 0, 0]}}
     scenario = make_scenario(
-        environment={"gravity": {"model": "point_mass"}, "solar_radiation": {"shadow": "none"}},
+        environment={"gravity": {"model": "point_mass", "gravity_gradient_torque": gradient_torque,
+                                 "update_interval_s": 0.05}, "solar_radiation": {"shadow": "none"}},
         vehicles={"v": {"body": {"mass_kg": 1000.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]},
                         "appendages": [panel]}},
         spacecraft=[{"name": "sc", "vehicle": "v", "orbit": {"type": "kepler", "semi_major_axis_km": 7000.0,
@@ -373,12 +381,51 @@ def test_an_asymmetric_spacecraft_in_orbit_feels_only_the_gravity_gradient():
         simulation={"duration_s": 300.0, "solver": "dopri5", "relative_tolerance": 1e-12,
                     "absolute_tolerance": 1e-12, "output_step_s": 10.0})
     built, rec = run_in_memory(scenario)
+    assert (built.spacecraft[0].tree is not None) == (joint["type"] == "revolute")
     n = np.sqrt(built.planet.gm / 7.0e6**3)
     x_com = 50.0 * 3.5 / 1050.0
-    d_inertia = 1000.0 * x_com**2 + 50.0 * (3.5 - x_com) ** 2
-    i_zz = 1000.0 + 66.667 + d_inertia
+    offsets = 1000.0 * x_com**2 + 50.0 * (3.5 - x_com) ** 2
+    d_inertia = offsets + ((900.0 - 800.0) + (70.833 - 4.1667) if gradient_torque else 0.0)
+    i_zz = 1000.0 + 66.667 + offsets
     reference = solve_ivp(lambda t, y: [y[1], 1.5 * n**2 * d_inertia / i_zz * np.sin(2.0 * (n * t - y[0]))],
                           (0.0, 300.0), [0.0, 0.0], t_eval=rec.t, rtol=1e-11, atol=1e-14)
     omega_z = rec["sc/omega_B"][:, 2]
     assert np.max(np.abs(rec["sc/omega_B"][:, :2])) < 1e-12  # the motion stays in the orbit plane
-    np.testing.assert_allclose(omega_z, reference.y[1], atol=1e-5 * np.max(np.abs(reference.y[1])))
+    bound = 1e-3 if gradient_torque else 1e-5
+    np.testing.assert_allclose(omega_z, reference.y[1], atol=bound * np.max(np.abs(reference.y[1])))
+
+
+@pytest.mark.parametrize("joint", [{"type": "fixed"}, {"type": "revolute", "state": "spring",
+                                                        "stiffness_N_m_rad": 1000.0}])
+def test_third_bodies_pull_the_whole_spacecraft_at_its_centre_of_mass(joint):
+    """A field force (the Sun's and Moon's differential pull here) acts on every part alike. So on a
+    1000 kg hub with a 50 kg panel 3.5 m out (node build with a fixed joint, kinematic tree with a
+    spring hinge) in GEO it must (1) turn nothing: the attitude with the third bodies is the one
+    without them, to the third bodies' own tidal torque (1e-13 rad/s over 600 s); and (2) move the
+    centre of mass as it moves a single 1050 kg body: the displacements the third bodies cause
+    (1.1 m in 600 s) agree to 1e-7 m (measured 8e-8; RK4 at 50 ms on both). Applied with the
+    central body's mass at its own centre, as before this test, the displacement was 5 % short
+    (1000 of 1050 kg) and the node build felt the force's 0.17 m lever arm."""
+    panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {**joint, "position_G_m": [1.5, 0, 0]}}
+
+    def run(third_bodies: bool, multibody: bool):
+        environment = {"gravity": {"model": "point_mass"}, "solar_radiation": {"shadow": "none"}}
+        if third_bodies:
+            environment["third_body"] = {"bodies": ["sun", "moon"]}
+        vehicle = ({"body": {"mass_kg": 1000.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]}, "appendages": [panel]}
+                   if multibody else {"body": {"mass_kg": 1050.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]}})
+        scenario = make_scenario(
+            environment=environment, vehicles={"v": vehicle},
+            spacecraft=[{"name": "sc", "vehicle": "v", "orbit": {"type": "kepler", "semi_major_axis_km": 42164.0,
+                                                                  "eccentricity": 0.0, "inclination_deg": 0.0}}],
+            simulation={"duration_s": 600.0, "solver": "rk44", "step_s": 0.05, "output_step_s": 10.0})
+        return run_in_memory(scenario)[1]
+
+    with_bodies, without = run(True, True), run(False, True)
+    single_with, single_without = run(True, False), run(False, False)
+    assert np.max(np.abs(with_bodies["sc/omega_B"] - without["sc/omega_B"])) < 1e-12
+    shift = with_bodies["sc/position_I"] - without["sc/position_I"]
+    shift_single = single_with["sc/position_I"] - single_without["sc/position_I"]
+    assert np.linalg.norm(shift[-1]) > 1.0  # m: the third bodies did pull
+    assert np.max(np.linalg.norm(shift - shift_single, axis=1)) < 1e-7

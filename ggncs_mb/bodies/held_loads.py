@@ -32,15 +32,27 @@ class HeldLoad:
             mbs.SetLoadParameter(self.torque_load, "loadVector", self.torque_B.tolist())
 
 
-def add_held_load(mbs: exu.MainSystem, body: int, perturbation: Perturbation) -> HeldLoad:
-    force = mbs.CreateForce(itemNumber=body, loadVector=[0.0, 0.0, 0.0], bodyFixed=False)
+def acts_on_mass(perturbation: object) -> bool:
+    """Whether a held load is a field force on the whole mass (see :class:`Perturbation`)."""
+    return bool(getattr(perturbation, "acts_on_mass", False))
+
+
+def add_held_load(mbs: exu.MainSystem, body: int, perturbation: Perturbation,
+                  system_com_B: ArrayLike = (0.0, 0.0, 0.0)) -> HeldLoad:
+    """A held load on the central body: its force at the body's centre of mass, or, for a field
+    force, at the system's centre of mass ``system_com_B`` (from the body's, in B), so that a
+    uniform field turns nothing about it."""
+    at = list(map(float, system_com_B)) if acts_on_mass(perturbation) else [0.0, 0.0, 0.0]
+    force = mbs.CreateForce(itemNumber=body, loadVector=[0.0, 0.0, 0.0], localPosition=at, bodyFixed=False)
     torque = mbs.CreateTorque(itemNumber=body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True)
     return HeldLoad(perturbation, int(force), int(torque), np.zeros(3), np.zeros(3))
 
 
 def add_held_load_on_tree(mbs: exu.MainSystem, com_body: int, perturbation: Perturbation) -> HeldLoad:
     """A held load of a tree-built spacecraft: its force on the centre-of-mass point; its torque
-    joins the others in the tree's one torque load."""
+    joins the others in the tree's one torque load. A surface force also acts on the central body
+    inside the tree (:meth:`TreeSpacecraft.set_held_loads`); a field force does not: it moves every
+    link alike, which the falling frame F already does."""
     force = mbs.CreateForce(itemNumber=com_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=False)
     return HeldLoad(perturbation, int(force), None, np.zeros(3), np.zeros(3))
 

@@ -18,12 +18,13 @@ Links (each a rigid body; exudyn computes the mass matrix and forces in C++):
 
 The frame F is parallel to I and falls with the spacecraft's centre of mass C. C itself is a point
 mass of the whole spacecraft's mass under the central gravity (in C++, as for a single body) and
-carries the held external forces; in F the central body feels them too, and each link its share
--m_i F_ext / M (the tree's link force and uniform "gravity" parameters, evaluated inside the
-tree), so that C stays at F's origin. The tree's coordinates stay small (metres, not thousands of
-kilometres) and keep their precision. Left out: the tidal difference of the central gravity across
-the spacecraft (1e-7 g over 10 m in LEO); the gravity-gradient torque on the central body is its
-own perturbation.
+carries the held external forces; in F the central body feels the surface forces (drag, radiation
+pressure, thrust) too, and each link its share -m_i F_ext / M (the tree's link force and uniform
+"gravity" parameters, evaluated inside the tree), so that C stays at F's origin. Field forces
+(third bodies, harmonics) move every link alike and act on C alone. The tree's coordinates stay
+small (metres, not thousands of kilometres) and keep their precision. Left out: the tidal
+difference of the central gravity across the spacecraft (1e-7 g over 10 m in LEO); its torque is
+the gravity-gradient perturbation's, which takes the whole system's inertia about C.
 
 Joint torques are exudyn's built-in joint P and D control: spring joints are P = k, D = c about
 the rest angle; a drive is its servo gains about a reference that the run updates at the drive's

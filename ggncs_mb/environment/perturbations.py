@@ -12,7 +12,7 @@ position, UTC), computed once per instant.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -94,6 +94,10 @@ class EnvironmentContext:
 
 
 class Perturbation(Protocol):
+    """A load evaluated on the true state at its own interval and held in between. One whose
+    ``acts_on_mass`` is True is a field force (an acceleration times the spacecraft's whole mass):
+    it acts on every part alike, so the run applies it at the system's centre of mass."""
+
     name: str
     update_interval: float
 
@@ -112,6 +116,7 @@ class ThirdBodyPerturbation:
     bodies: dict[str, float]  # name -> GM (m^3/s^2)
     update_interval: float = 60.0
     name: str = "third_body"
+    acts_on_mass: ClassVar[bool] = True
 
     def acceleration_I(self, ctx: EnvironmentContext, r_I: FloatArray) -> FloatArray:
         acc = np.zeros(3)
@@ -132,6 +137,7 @@ class HarmonicGravityPerturbation:
     field: object  # has perturbation(r_F) -> m/s^2 in F
     update_interval: float = 10.0
     name: str = "gravity_harmonics"
+    acts_on_mass: ClassVar[bool] = True
 
     def evaluate(self, ctx: EnvironmentContext, body: BodyState) -> tuple[FloatArray, FloatArray]:
         a_F = self.field.perturbation(ctx.C_FI @ body.r_I)
