@@ -269,7 +269,7 @@ def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItem
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
     for app in flexible:
-        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses)
+        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses, app.positions_B, app.shapes_B)
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
     if items.zonal is not None:  # moved to the system's centre of mass, with the whole mass
         total, com_B = node_system_com_B(hub, rigid, flexible)

@@ -429,3 +429,53 @@ def test_third_bodies_pull_the_whole_spacecraft_at_its_centre_of_mass(joint):
     shift_single = single_with["sc/position_I"] - single_without["sc/position_I"]
     assert np.linalg.norm(shift[-1]) > 1.0  # m: the third bodies did pull
     assert np.max(np.linalg.norm(shift - shift_single, axis=1)) < 1e-7
+
+
+def test_a_flexible_spacecraft_in_orbit_does_not_sag_under_its_own_weight():
+    """In free fall a uniform field deforms nothing: the seed's flexible example run in a circular
+    7000 km orbit (point-mass gravity) must vibrate as it does without gravity, but for the
+    gravity gradient across the wings (3 n^2 / omega_1^2 ~ 1e-6 of their 5 m span). Measured: the
+    modal histories differ by 1.4e-5 of their range; bound 1e-4. Pulled at the central body, as
+    before this test, the wings were loaded as by a full 8 m/s^2 (a quasi-static deflection of
+    g / omega_1^2, metres for the 0.25 Hz mode)."""
+    from ggncs_mb.assembly import build
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.scenario import load_scenario
+    from ggncs_mb.simulation import Simulation
+
+    base = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "flexible_satellite.toml")
+
+    def modal_history(in_orbit: bool):
+        scenario = base.model_copy(deep=True)
+        scenario.simulation = scenario.simulation.model_copy(update={"solver": "rk44", "step_s": 0.025,
+                                                                     "output_step_s": 0.05})
+        if in_orbit:
+            scenario.environment.gravity.model = "point_mass"
+            scenario.spacecraft[0].orbit = scenario.spacecraft[0].orbit.model_copy(
+                update={"velocity_km_s": [0.0, 7.546, 0.0]})
+        recorder = MemoryRecorder()
+        Simulation(build(scenario)).run(recorder, progress=False)
+        return recorder["flexsat/modal_array_plus_y"]
+
+    free, orbiting = modal_history(False), modal_history(True)
+    assert np.max(np.abs(orbiting - free)) < 1e-4 * np.max(np.ptp(free, axis=0))
+
+
+def test_a_few_weighted_grids_carry_a_uniform_fields_pull_exactly():
+    """ggncs_mb.bodies.appendages.field_force_weights: the chosen grids' weighted position must be
+    the deformed centre of mass sum m (x + Psi eta) / M for any eta, and their weighted mode shapes
+    the modal participation sum m Psi / M (which makes a force there act as a uniform field's pull).
+    Checked on the seed's wing (273 grids, 9 modes) for random deformations, to round-off of the
+    least-squares weights (1e-10 m on metres, 1e-10 on shapes of order 0.1)."""
+    from ggncs_mb.bodies.appendages import field_force_weights
+
+    modes = ModeSet.load(Path(__file__).resolve().parents[1] / "fem_modes" / "solar_array.modeset.h5")
+    masses, x, psi = modes.grid_masses, modes.positions_A, modes.shapes[:, :, :3]
+    grids, weights = field_force_weights(masses, x, psi)
+    assert len(grids) < len(masses) / 4  # the point: far fewer grids than the wing has
+    rng = np.random.default_rng(3)
+    for eta in rng.normal(size=(5, modes.n_modes)) * 0.01:
+        deformed = x + np.einsum("i,inj->nj", eta, psi)
+        np.testing.assert_allclose(weights @ deformed[grids], masses @ deformed / masses.sum(), atol=1e-10)
+    np.testing.assert_allclose(np.einsum("n,inj->ij", weights, psi[:, grids]),
+                               np.einsum("n,inj->ij", masses, psi) / masses.sum(), atol=1e-10)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import exudyn as exu
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 from exudyn.FEM import ObjectFFRFreducedOrderInterface
 from exudyn.utilities import (
@@ -158,10 +159,33 @@ def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: M
                                   damping, mass_matrix, tuple(output_grids))
 
 
-def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, grid_masses: np.ndarray) -> int:
-    """A position marker at an FFRF body's deformed centre of mass: its grids weighted by their
-    masses, so that a force on it is spread over the grids as their weights are (a uniform field)."""
-    carrying = np.nonzero(grid_masses > 0.0)[0]
-    weights = grid_masses[carrying] / grid_masses[carrying].sum()
-    return int(mbs.AddMarker(MarkerSuperElementPosition(bodyNumber=ffrf_body, meshNodeNumbers=carrying.tolist(),
+def field_force_weights(grid_masses: np.ndarray, positions: np.ndarray, shapes: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(grid indices, weights) of a few grids whose weighted position is the FFRF body's deformed
+    centre of mass, for every deformation: the weights w satisfy sum w = 1, sum w x = c and
+    sum w Psi_i = sum m Psi_i / M for every mode i (1 + 3 + 3 m equations; ``positions`` (N, 3)
+    and ``shapes`` (m, N, 3) in the body's frame). A force F on such a marker then has exactly the
+    generalized forces of F spread over all the grids by mass: a uniform field's pull, frame, moment
+    and modal parts alike. The mass weights themselves satisfy the equations, but exudyn's
+    MarkerSuperElementPosition costs per grid: on the seed's 273-grid wings it made a run 12 times
+    slower; a column-pivoted QR picks 1 + 3 + 3 m independent grids instead."""
+    total = float(grid_masses.sum())
+    rows = np.vstack([np.ones(len(grid_masses)), positions.T, shapes.transpose(0, 2, 1).reshape(-1, len(grid_masses))])
+    target = rows @ (grid_masses / total)
+    _, r, pivots = scipy.linalg.qr(rows, pivoting=True, mode="economic")
+    rank = int(np.sum(np.abs(np.diag(r)) > 1e-10 * abs(r[0, 0])))
+    chosen = np.sort(pivots[:rank])
+    weights, *_ = np.linalg.lstsq(rows[:, chosen], target, rcond=None)
+    if np.max(np.abs(rows[:, chosen] @ weights - target)) > 1e-9 * np.max(np.abs(target)):
+        carrying = np.nonzero(grid_masses > 0.0)[0]  # not reached for a mode set with rank-deficient shapes
+        return carrying, grid_masses[carrying] / total
+    return chosen, weights
+
+
+def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, grid_masses: np.ndarray, positions: np.ndarray,
+                       shapes: np.ndarray) -> int:
+    """A position marker at an FFRF body's deformed centre of mass on which a force acts as a
+    uniform field's pull on all its grids (:func:`field_force_weights`)."""
+    grids, weights = field_force_weights(grid_masses, positions, shapes)
+    return int(mbs.AddMarker(MarkerSuperElementPosition(bodyNumber=ffrf_body, meshNodeNumbers=grids.tolist(),
                                                         weightingFactors=weights.tolist())))

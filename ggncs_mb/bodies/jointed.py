@@ -158,13 +158,14 @@ def _spring_parameters(section: JointSection) -> tuple[float, float, float]:
 
 def gravity_marker(mbs: exu.MainSystem, appendage: JointedAppendage) -> int:
     """Where the central gravity pulls an appendage: a rigid one at its node, its centre of mass; a
-    flexible one at its deformed centre of mass, the grids weighted by their masses, so that the
-    pull is distributed as the grids' weights are (uniform over the appendage). Pulled at its joint
+    flexible one at its deformed centre of mass, on a few grids weighted so that the pull acts as
+    if spread over all its grids by mass (:func:`.appendages.field_force_weights`). Pulled at its joint
     point instead, the weight m g would turn it about its centre of mass (measured: a 24 kg wing
     3 m out swung by a radian within 10 s in a 7000 km orbit)."""
     if not appendage.flexible:
         return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
-    return mass_centre_marker(mbs, appendage.body, appendage.modeset.grid_masses)
+    modeset = appendage.modeset
+    return mass_centre_marker(mbs, appendage.body, modeset.grid_masses, modeset.positions_A, modeset.shapes[:, :, :3])
 
 
 @dataclass
