@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .environment.perturbations import BodyState
+from .frames.rotation import cross
 from .jointed_outputs import flexible_appendage_channels
 from .post import flexible_energy as fe
 from .results import ChannelSpec
@@ -31,6 +32,8 @@ ENERGY_CHANNELS = (
     ("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
     ("power_elastic", 1, "W", "", "power of the elastic forces"),
     ("power_damping", 1, "W", "", "power of the modal damping forces"),
+    ("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its centre of "
+     "mass (wheels' spin included)"),
     ("system_com_G", 3, "m", "G", "centre of mass of the deformed spacecraft"),
     ("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: xx, yy, zz, xy, xz, yz"),
 )
@@ -43,8 +46,7 @@ class NodeBuildOutputs:
 
     def __init__(self, sc):
         self.sc = sc
-        self.rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
-        self.rigid += [fe.RigidPart(app.mass, app.com_B, app.inertia_cm_B) for app in sc.rigid_appendages]
+        self.rigid = [fe.RigidPart(app.mass, app.com_B, app.inertia_cm_B) for app in sc.rigid_appendages]
         self.flexible = [fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness,
                                          app.damping) for app in sc.flexible_appendages]
         self.grid_shapes = [{grid: app.grid_shapes_A(grid) for grid in app.output_grids}
@@ -57,15 +59,18 @@ class NodeBuildOutputs:
         return specs + [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
 
     def capture(self, mbs: exu.MainSystem, state: BodyState) -> tuple:
-        """What the channels need of this instant: (v_B, omega_B, P_external, spin energy, and per
+        """What the channels need of this instant: (v_B, omega_B, C_IB, the central body's mass and
+        inertia (a burn changes them), P_external, the wheels' spin momentum in B and energy, and per
         flexible appendage eta, eta_dot and, with output grids, eta_ddot)."""
         sc = self.sc
         v_B = state.C_IB.T @ state.v_I
         p_external = sum(float(load.torque_B @ state.omega_B) + float(load.force_I @ state.v_I)
                          for load in sc.held_loads)
-        spin = 0.0
+        spin_momentum_B, spin = np.zeros(3), 0.0
         if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
-            spin = 0.5 * float(np.sum(sc.gyrostat.momenta(mbs.systemData.GetTime()) ** 2 / sc.gyrostat.spin_inertia))
+            t = mbs.systemData.GetTime()
+            spin_momentum_B = sc.gyrostat.momentum_B(t)
+            spin = 0.5 * float(np.sum(sc.gyrostat.momenta(t) ** 2 / sc.gyrostat.spin_inertia))
         modal = []
         for app in sc.flexible_appendages:
             modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates)))
@@ -73,21 +78,23 @@ class NodeBuildOutputs:
             # explicit solvers compute accelerations only with computeEndOfStepAccelerations (the run sets it)
             modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) if app.output_grids
                          else None)
-        return (v_B, state.omega_B.copy(), p_external, spin, *modal)
+        return (v_B, state.omega_B.copy(), state.C_IB, sc.mass, sc.inertia_B, p_external, spin_momentum_B, spin,
+                *modal)
 
     def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
         """The channels at the captured instants, each (K, width)."""
         count = len(captures)
         columns = list(zip(*captures, strict=True))
-        v_B, omega_B = np.array(columns[0]), np.array(columns[1])
-        p_external, spin = np.array(columns[2]), np.array(columns[3])
+        v_B, omega_B, C_IB = np.array(columns[0]), np.array(columns[1]), np.array(columns[2])
+        hub_mass, hub_inertia = np.array(columns[3]), np.array(columns[4])
+        p_external, spin_momentum_B, spin = np.array(columns[5]), np.array(columns[6]), np.array(columns[7])
         flexible, out = [], {}
         elastic = np.zeros(count)
         p_elastic = np.zeros(count)
         p_damping = np.zeros(count)
         for k, (part, app, grids) in enumerate(zip(self.flexible, self.sc.flexible_appendages, self.grid_shapes,
                                                    strict=True)):
-            eta, eta_dot = np.array(columns[4 + 3 * k]), np.array(columns[5 + 3 * k])
+            eta, eta_dot = np.array(columns[8 + 3 * k]), np.array(columns[9 + 3 * k])
             flexible.append((part, eta, eta_dot))
             elastic += fe.elastic_energy(part, eta)
             p_elastic += fe.elastic_power(part, eta, eta_dot)
@@ -95,16 +102,57 @@ class NodeBuildOutputs:
             out[f"modal_{app.name}"] = eta
             out[f"modal_rate_{app.name}"] = eta_dot
             if grids:
-                eta_ddot = np.array(columns[6 + 3 * k])
+                eta_ddot = np.array(columns[10 + 3 * k])
                 for grid, shapes in grids.items():
                     out[f"grid_{app.name}_{grid}_u_A"] = eta @ shapes
                     out[f"grid_{app.name}_{grid}_v_A"] = eta_dot @ shapes
                     out[f"grid_{app.name}_{grid}_a_A"] = eta_ddot @ shapes
+        # the central body, at the node's origin, with its mass and inertia of each instant
+        hub = 0.5 * hub_mass * np.einsum("ki,ki->k", v_B, v_B) + 0.5 * np.einsum(
+            "ki,kij,kj->k", omega_B, hub_inertia, omega_B)
         kinetic, kinetic_rigid, kinetic_elastic = fe.kinetic_energy_parts(v_B, omega_B, self.rigid, flexible)
-        _, com_B, inertia = fe.mass_properties(self.rigid, [(part, eta) for part, eta, _ in flexible])
-        out.update({"kinetic_energy": kinetic + spin, "kinetic_energy_rigid": kinetic_rigid + spin,
+        _, com_B, inertia_B, momentum_B = self.mass_and_momentum(v_B, omega_B, hub_mass, hub_inertia, flexible)
+        momentum_I = np.einsum("kij,kj->ki", C_IB, momentum_B + spin_momentum_B)
+        out.update({"kinetic_energy": kinetic + hub + spin, "kinetic_energy_rigid": kinetic_rigid + hub + spin,
                     "kinetic_energy_elastic": kinetic_elastic, "elastic_energy": elastic,
                     "power_external": p_external, "power_elastic": p_elastic, "power_damping": p_damping,
-                    "system_com_G": np.broadcast_to(com_B + self.sc.com_G, (count, 3)),
-                    "system_inertia_G": np.broadcast_to(inertia[:, _SIX[0], _SIX[1]], (count, 6))})
-        return {key: value.reshape(count, -1) for key, value in out.items()}
+                    "angular_momentum_I": momentum_I, "system_com_G": com_B + self.sc.com_G,
+                    "system_inertia_G": inertia_B[:, _SIX[0], _SIX[1]]})
+        return {key: np.asarray(value, dtype=float).reshape(count, -1) for key, value in out.items()}
+
+    def mass_and_momentum(self, v_B, omega_B, hub_mass, hub_inertia, flexible):
+        """Per instant: mass, centre of mass (B, from the node), inertia about it (B) and angular
+        momentum about it (B, without the wheels' spin), from the parts' first and second moments
+        about the node (the central body at its origin) and their momenta there:
+        H_c = H_o - c x P, H_o = sum (m c x v_c + J omega) over rigid parts, plus for a flexible part
+        s x v + J(eta) omega + sum m p x u'."""
+        count = len(v_B)
+        mass = hub_mass.astype(float)
+        first = np.zeros((count, 3))
+        second = np.zeros((count, 3, 3))
+        own = hub_inertia.copy()
+        momentum_o = np.einsum("kij,kj->ki", hub_inertia, omega_B)
+        linear = hub_mass[:, None] * v_B
+        for part in self.rigid:
+            v_c = v_B + cross(omega_B, part.com_B)
+            mass = mass + part.mass
+            first += part.mass * part.com_B
+            second += part.mass * np.outer(part.com_B, part.com_B)
+            own = own + part.inertia_cm_B
+            momentum_o += part.mass * cross(part.com_B, v_c) + omega_B @ part.inertia_cm_B.T
+            linear += part.mass * v_c
+        for part, eta, eta_dot in flexible:
+            inv = part.invariants
+            s = inv.first_moment(eta)
+            q = inv.second_moment(eta)
+            mass = mass + inv.mass
+            first += s
+            second += q
+            J = np.trace(q, axis1=1, axis2=2)[:, None, None] * np.eye(3) - q
+            momentum_o += (cross(s, v_B) + np.einsum("kij,kj->ki", J, omega_B) + eta_dot @ inv.c
+                           + np.einsum("ki,kj,ija->ka", eta, eta_dot, inv.d))
+            linear += inv.mass * v_B + cross(omega_B, s) + eta_dot @ inv.s1
+        com = first / mass[:, None]
+        about_com = second - mass[:, None, None] * np.einsum("ki,kj->kij", com, com)
+        inertia = np.trace(about_com, axis1=1, axis2=2)[:, None, None] * np.eye(3) - about_com + own
+        return mass, com, inertia, momentum_o - cross(com, linear)

@@ -151,9 +151,8 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
 
 
 def gyrostat_channels(sc) -> list[ChannelSpec]:
-    """Wheel channels of a gyrostat spacecraft (and its angular momentum, where no other build adds it)."""
-    specs = [] if sc.jointed else [ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the "
-                                               "whole spacecraft, wheels included, about its centre of mass")]
+    """Wheel channels of a gyrostat spacecraft."""
+    specs = []  # the angular momentum is the joints build's or the node build's channel
     for name in sc.gyrostat.names:
         specs += [ChannelSpec(f"wheel_speed_{name}", 1, "rad/s", "", "rotor speed relative to the body"),
                   ChannelSpec(f"wheel_torque_{name}", 1, "N m", "", "motor and friction torque on the rotor, held"),
@@ -167,8 +166,6 @@ def gyrostat_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatA
     t = mbs.systemData.GetTime()
     speeds, momenta, torques = wheels.speeds(mbs, t), wheels.momenta(t), wheels.torques()
     out: dict[str, FloatArray] = {}
-    if not sc.jointed:
-        out["angular_momentum_I"] = jointed_sample(mbs, sc, hub)["angular_momentum_I"]
     for k, name in enumerate(wheels.names):
         out[f"wheel_speed_{name}"] = np.array([speeds[k]])
         out[f"wheel_torque_{name}"] = np.array([torques[k]])

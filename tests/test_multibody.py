@@ -479,3 +479,16 @@ def test_a_few_weighted_grids_carry_a_uniform_fields_pull_exactly():
         np.testing.assert_allclose(weights @ deformed[grids], masses @ deformed / masses.sum(), atol=1e-10)
     np.testing.assert_allclose(np.einsum("n,inj->ij", weights, psi[:, grids]),
                                np.einsum("n,inj->ij", masses, psi) / masses.sum(), atol=1e-10)
+
+
+def test_a_tumbling_flexible_spacecraft_keeps_its_angular_momentum(tmp_path):
+    """Torque-free, the angular momentum about the centre of mass is constant: the node build's
+    angular_momentum_I channel (from the modal inertia invariants, wings deforming) must hold it
+    while the wings vibrate, to DOPRI5's 1e-12 tolerance over 20 s (bound 1e-9, the issue's)."""
+    scenario = flexible_satellite(tmp_path, duration=20.0)
+    scenario.spacecraft[0].loads = []
+    scenario.spacecraft[0].attitude.omega_B_deg_s = [3.0, -2.0, 5.0]
+    _built, rec = run_in_memory(scenario)
+    h = rec["sat/angular_momentum_I"]
+    assert np.max(np.abs(rec["sat/modal_wing_plus_y"])) > 1e-4  # the wings do vibrate
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-9
