@@ -262,20 +262,19 @@ def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItem
     difference across the spacecraft (1e-7 of g over 10 m in LEO) is left out. Measured, with the
     whole weight at the central body's centre of mass instead: a 1000 kg hub with a 50 kg panel
     3.5 m out hung from it as a pendulum, locked to the radial direction in a 7000 km orbit."""
-    items = add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity)
     if not (rigid or flexible):
-        return items
+        return add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity)
+    zonal_marker = zonal_mass = None
+    if isinstance(gravity, ZonalGravity):  # the zonal terms on the whole mass at the system's centre of mass
+        zonal_mass, com_B = node_system_com_B(hub, rigid, flexible)
+        zonal_marker = int(mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub.body, localPosition=com_B.tolist())))
+    items = add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity, zonal_marker, zonal_mass)
     for app in rigid:
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
     for app in flexible:
         marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses, app.positions_B, app.shapes_B)
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
-    if items.zonal is not None:  # moved to the system's centre of mass, with the whole mass
-        total, com_B = node_system_com_B(hub, rigid, flexible)
-        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub.body, localPosition=com_B.tolist()))
-        mbs.SetObjectParameter(items.zonal, "markerNumbers", [planet_marker, int(marker)])
-        mbs.SetObjectParameter(items.zonal, "stiffness", [float(total), 0.0, 0.0])
     return items
 
 
@@ -341,6 +340,18 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
                  np.zeros((1, a.modeset.n_modes))) for a in sc.flexible_appendages]
     mass, _, inertia = fe.mass_properties(rigid, flexible)
     return mass, inertia[0] + _spin_inertia(sc)
+
+
+def appendage_own_inertia_B(sc: BuiltSpacecraft) -> np.ndarray:
+    """Sum of the inertias (kg m^2, B) of the appendages on the central body's node, each about its
+    own centre of mass (a flexible one undeformed)."""
+    from .post import flexible_energy as fe
+
+    total = sum((app.inertia_cm_B for app in sc.rigid_appendages), np.zeros((3, 3)))
+    for app in sc.flexible_appendages:
+        part = fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness, app.damping)
+        total = total + fe.mass_properties([], [(part, np.zeros((1, app.modeset.n_modes)))])[2][0]
+    return total
 
 
 def _spin_inertia(sc: BuiltSpacecraft) -> np.ndarray:

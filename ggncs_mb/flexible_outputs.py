@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
-from .jointed_outputs import flexible_appendage_channels
+from .jointed_outputs import SYSTEM_CHANNELS, flexible_appendage_channels
 from .post import flexible_energy as fe
 from .results import ChannelSpec
 
@@ -32,10 +32,6 @@ ENERGY_CHANNELS = (
     ("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
     ("power_elastic", 1, "W", "", "power of the elastic forces"),
     ("power_damping", 1, "W", "", "power of the modal damping forces"),
-    ("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its centre of "
-     "mass (wheels' spin included)"),
-    ("system_com_G", 3, "m", "G", "centre of mass of the deformed spacecraft"),
-    ("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: xx, yy, zz, xy, xz, yz"),
 )
 
 _SIX = ([0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2])  # xx, yy, zz, xy, xz, yz of a 3x3 tensor
@@ -56,7 +52,7 @@ class NodeBuildOutputs:
         specs = []
         for app in self.sc.flexible_appendages:
             specs += flexible_appendage_channels(app)
-        return specs + [ChannelSpec(*spec) for spec in ENERGY_CHANNELS]
+        return specs + [ChannelSpec(*spec) for spec in ENERGY_CHANNELS] + list(SYSTEM_CHANNELS)
 
     def capture(self, mbs: exu.MainSystem, state: BodyState) -> tuple:
         """What the channels need of this instant: (v_B, omega_B, C_IB, the central body's mass and
@@ -122,37 +118,12 @@ class NodeBuildOutputs:
 
     def mass_and_momentum(self, v_B, omega_B, hub_mass, hub_inertia, flexible):
         """Per instant: mass, centre of mass (B, from the node), inertia about it (B) and angular
-        momentum about it (B, without the wheels' spin), from the parts' first and second moments
-        about the node (the central body at its origin) and their momenta there:
-        H_c = H_o - c x P, H_o = sum (m c x v_c + J omega) over rigid parts, plus for a flexible part
-        s x v + J(eta) omega + sum m p x u'."""
-        count = len(v_B)
-        mass = hub_mass.astype(float)
-        first = np.zeros((count, 3))
-        second = np.zeros((count, 3, 3))
-        own = hub_inertia.copy()
-        momentum_o = np.einsum("kij,kj->ki", hub_inertia, omega_B)
-        linear = hub_mass[:, None] * v_B
-        for part in self.rigid:
-            v_c = v_B + cross(omega_B, part.com_B)
-            mass = mass + part.mass
-            first += part.mass * part.com_B
-            second += part.mass * np.outer(part.com_B, part.com_B)
-            own = own + part.inertia_cm_B
-            momentum_o += part.mass * cross(part.com_B, v_c) + omega_B @ part.inertia_cm_B.T
-            linear += part.mass * v_c
-        for part, eta, eta_dot in flexible:
-            inv = part.invariants
-            s = inv.first_moment(eta)
-            q = inv.second_moment(eta)
-            mass = mass + inv.mass
-            first += s
-            second += q
-            J = np.trace(q, axis1=1, axis2=2)[:, None, None] * np.eye(3) - q
-            momentum_o += (cross(s, v_B) + np.einsum("kij,kj->ki", J, omega_B) + eta_dot @ inv.c
-                           + np.einsum("ki,kj,ija->ka", eta, eta_dot, inv.d))
-            linear += inv.mass * v_B + cross(omega_B, s) + eta_dot @ inv.s1
-        com = first / mass[:, None]
-        about_com = second - mass[:, None, None] * np.einsum("ki,kj->kij", com, com)
-        inertia = np.trace(about_com, axis1=1, axis2=2)[:, None, None] * np.eye(3) - about_com + own
-        return mass, com, inertia, momentum_o - cross(com, linear)
+        momentum about it (B, without the wheels' spin). The central body sits at the node's origin
+        with the mass and inertia of each instant: H_c = H_o - c x P about the system's centre c."""
+        mass, first, second, own = fe.moments(self.rigid, [(part, eta) for part, eta, _ in flexible], len(v_B))
+        mass = hub_mass + mass
+        com, inertia = fe.about_centre(mass, first, second, own + hub_inertia)
+        linear, angular = fe.momenta(v_B, omega_B, self.rigid, flexible)
+        linear = linear + hub_mass[:, None] * v_B
+        angular = angular + np.einsum("kij,kj->ki", hub_inertia, omega_B)
+        return mass, com, inertia, angular - cross(com, linear)

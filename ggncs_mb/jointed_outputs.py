@@ -25,17 +25,23 @@ FloatArray = NDArray[np.float64]
 _ovt = exu.OutputVariableType
 
 
+# the whole spacecraft's, in every multi-body build (node, joints, tree)
+SYSTEM_CHANNELS: tuple[ChannelSpec, ...] = (
+    ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its centre "
+                                                      "of mass (wheels' spin included)"),
+    ChannelSpec("system_com_G", 3, "m", "G", "centre of mass of the spacecraft, appendages deformed and turned"),
+    ChannelSpec("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: "
+                                                       "xx, yy, zz, xy, xz, yz"),
+)
+
+
 def jointed_channels(sc) -> list[ChannelSpec]:
     specs = [
-        ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its "
-                                                          "centre of mass"),
+        *SYSTEM_CHANNELS,
         ChannelSpec("kinetic_energy", 1, "J", "", "kinetic energy of all bodies"),
         ChannelSpec("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
         ChannelSpec("kinetic_energy_elastic", 1, "J", "", "kinetic energy of the modal rates alone (1/2 sum m |u'|^2)"),
         ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
-        ChannelSpec("system_com_G", 3, "m", "G", "centre of mass of the spacecraft"),
-        ChannelSpec("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: "
-                                                           "xx, yy, zz, xy, xz, yz"),
     ]
     for app in sc.jointed:
         specs += [ChannelSpec(f"joint_angle_{app.name}", 1, "rad", "", f"{app.section.state} joint angle"),
@@ -161,7 +167,8 @@ def gyrostat_channels(sc) -> list[ChannelSpec]:
     return specs
 
 
-def gyrostat_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatArray]:
+def gyrostat_sample(mbs: exu.MainSystem, sc) -> dict[str, FloatArray]:
+    """The wheel channels of :func:`gyrostat_channels` now."""
     wheels = sc.gyrostat
     t = mbs.systemData.GetTime()
     speeds, momenta, torques = wheels.speeds(mbs, t), wheels.momenta(t), wheels.torques()

@@ -21,6 +21,7 @@ from .bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK
 from .bodies.tree_kinematics import link_frames, point_states
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
+from .jointed_outputs import SYSTEM_CHANNELS
 from .results import ChannelSpec
 
 FloatArray = NDArray[np.float64]
@@ -28,17 +29,13 @@ FloatArray = NDArray[np.float64]
 
 def tree_channels(tree) -> list[ChannelSpec]:
     specs = [
-        ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its "
-                                                          "centre of mass"),
+        *SYSTEM_CHANNELS,
         ChannelSpec("kinetic_energy", 1, "J", "", "kinetic energy of all bodies"),
         ChannelSpec("kinetic_energy_about_com", 1, "J", "", "its part in the motion about the centre of mass "
                                                             "(rotational kinetic energy, Basilisk's sense)"),
         ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
         ChannelSpec("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
         ChannelSpec("power_joints", 1, "W", "", "power of the joint torques (springs, dampers, drives, wheel motors)"),
-        ChannelSpec("system_com_G", 3, "m", "G", "centre of mass of the spacecraft"),
-        ChannelSpec("system_inertia_G", 6, "kg m^2", "G", "inertia about the system centre of mass: "
-                                                           "xx, yy, zz, xy, xz, yz"),
     ]
     for joint in tree.joints:
         if joint.kind == "wheel":

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 from tqdm import tqdm
 
-from .assembly import BuiltSpacecraft, BuiltSystem
+from .assembly import BuiltSpacecraft, BuiltSystem, appendage_own_inertia_B
 from .avionics_outputs import avionics_channels, avionics_sample, make_truth
 from .bodies.held_loads import acts_on_mass
 from .bodies.rigid import set_rigid_body_mass
@@ -118,20 +118,6 @@ def output_times(duration: float, step: float) -> NDArray[np.float64]:
     return times
 
 
-def appendage_own_inertia_B(sc: BuiltSpacecraft) -> NDArray[np.float64]:
-    """Sum of the inertias (kg m^2, B) of the appendages on the central body's node, each about its
-    own centre of mass (a flexible one undeformed)."""
-    total = np.zeros((3, 3))
-    for app in sc.rigid_appendages:
-        total += app.inertia_cm_B
-    for app in sc.flexible_appendages:
-        masses = app.modeset.grid_masses
-        d = app.positions_B - masses @ app.positions_B / masses.sum()
-        total += np.einsum("n,nij->ij", masses, np.einsum("ni,ni->n", d, d)[:, None, None] * np.eye(3)
-                           - np.einsum("ni,nj->nij", d, d))
-    return total
-
-
 def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     """exudyn settings of one output interval (the run moves the end time along)."""
     settings = exu.SimulationSettings()
@@ -201,13 +187,14 @@ class Simulation:
                          if control is not None]
         self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
         self._appendage_own_inertia = {sc.name: appendage_own_inertia_B(sc) for sc in built.spacecraft}
+        self._tree_outputs = {sc.name: TreeOutputs(sc) for sc in built.spacecraft if sc.tree is not None}
         # channel groups captured at each output and derived per batch (see flexible_outputs.py)
         self.batched: list[tuple[BuiltSpacecraft, NodeBuildOutputs | TreeOutputs | GeodeticOutputs]] = []
         for sc in built.spacecraft:
             if built.probe is not None:
                 self.batched.append((sc, GeodeticOutputs(built.rotation, built.planet)))
             if sc.tree is not None:
-                self.batched.append((sc, TreeOutputs(sc)))
+                self.batched.append((sc, self._tree_outputs[sc.name]))
             elif (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
                 self.batched.append((sc, NodeBuildOutputs(sc)))
         self.times, self.is_output, self.due = schedule(
@@ -219,7 +206,6 @@ class Simulation:
     def channels(self) -> dict[str, list[ChannelSpec]]:
         """State, environment and held-load channels of every spacecraft."""
         env_names = self.built.probe.channel_names() if self.built.probe is not None else []
-        env_names = [name for name in env_names if name not in GeodeticOutputs.NAMES]
         out = {}
         for sc in self.built.spacecraft:
             specs = list(STATE_CHANNELS)
@@ -264,23 +250,23 @@ class Simulation:
             if not due[k]:
                 continue
             if sc.name not in states:
-                states[sc.name] = dataclasses.replace(self.body_state(sc), inertia_B=self.gradient_inertia_B(sc))
+                state = self.body_state(sc)
+                states[sc.name] = dataclasses.replace(state, inertia_B=self.gradient_inertia_B(sc, state))
             force_I, torque_B = load.perturbation.evaluate(ctx, states[sc.name])
             load.set(self.built.mbs, force_I, torque_B)
         for sc in self.built.spacecraft:
             if sc.tree is not None and sc.name in states:
                 self.push_tree_loads(sc)
 
-    def gradient_inertia_B(self, sc: BuiltSpacecraft) -> NDArray[np.float64]:
+    def gradient_inertia_B(self, sc: BuiltSpacecraft, state: BodyState) -> NDArray[np.float64]:
         """The inertia (kg m^2, B) the gravity-gradient torque takes. Node and joints builds: every
         part already feels the central pull at its own centre of mass, which makes the gradient
         torque of their offsets; the perturbation adds that of each part's own inertia about its
         centre (the moving appendages' own left out). Tree: the pull is on the centre of mass alone,
         so the torque takes the whole system's inertia about it at the current joint angles."""
         if sc.tree is not None:
-            outputs = TreeOutputs(sc)
-            xx, yy, zz, xy, xz, yz = outputs.derive([outputs.capture(self.built.mbs, self.body_state(sc))])[
-                "system_inertia_G"][0]
+            outputs = self._tree_outputs[sc.name]
+            xx, yy, zz, xy, xz, yz = outputs.derive([outputs.capture(self.built.mbs, state)])["system_inertia_G"][0]
             return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
         return sc.inertia_B + self._appendage_own_inertia[sc.name]
 
@@ -354,7 +340,7 @@ class Simulation:
                 out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
             if sc.gyrostat is not None:
                 out.update({(sc.name, key): value for key, value in
-                            gyrostat_sample(self.built.mbs, sc, state).items()})
+                            gyrostat_sample(self.built.mbs, sc).items()})
             if sc.avionics is not None:
                 out.update({(sc.name, key): value for key, value in avionics_sample(sc, state).items()})
         captures = [outputs.capture(self.built.mbs, states[sc.name]) for sc, outputs in self.batched]

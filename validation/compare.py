@@ -205,9 +205,10 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     return results, data
 
 
-def tree_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
-    """Coupled frequencies of the tree (exudyn linearises it at the start, joints' springs and drive
-    servos as stiffness, velocity terms left out) against the reference's, which does the same."""
+def moving_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
+    """Coupled frequencies of a tree or a joints build (exudyn linearises it at the start, joints'
+    springs and drive servos as stiffness, joint constraints projected out, velocity terms left out)
+    against the reference's, which does the same; None without any stiffness."""
     values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False,
                                                          useAbsoluteValues=True)[0])
     f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
@@ -218,7 +219,30 @@ def tree_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
     f_exu = f_exu[-f_ref.size:]
     error = float(np.max(np.abs(f_exu - f_ref) / f_ref))
     return Comparison("coupled eigenfrequencies", error, 1e-6,
-                      f"{f_ref.size} frequencies, {f_ref.min():.4g}-{f_ref.max():.4g} Hz (springs and drive servos)")
+                      f"{f_ref.size} frequencies, {f_ref.min():.4g}-{f_ref.max():.4g} Hz "
+                      "(modes, springs and drive servos)")
+
+
+def moving_initial_state(model: gframe.GFrameModel, vehicle) -> np.ndarray:
+    """The reference's initial state at rest with the vehicle's wheel speeds and joint rates."""
+    speeds = {w.name: w.speed_rpm * np.pi / 30 for w in vehicle.wheels}
+    rates = {a.name: np.radians(a.joint.rate_deg_s) for a in vehicle.appendages if a.joint.moves}
+    return model.initial_state(wheel_speed=speeds, theta_dot=rates)
+
+
+def inertia_at_start(channel_row: np.ndarray, model: gframe.GFrameModel, x0: np.ndarray) -> Comparison:
+    """The system inertia (xx, yy, zz, xy, xz, yz, G) at the start against the reference's."""
+    inertia = model.mass_properties(x0)["inertia_G"][[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    return Comparison("system inertia at the start", float(np.max(np.abs(channel_row - inertia))
+                                                           / np.max(np.abs(inertia))), 1e-9,
+                      "largest component difference, relative to the largest")
+
+
+def history(name: str, exu_values, ref_values, detail: str = "largest difference over the run, relative to "
+                                                            "the largest range") -> Comparison:
+    """A history against the reference's, relative to the largest range of a component: 1e-6."""
+    span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
+    return Comparison(name, float(np.max(np.abs(exu_values - ref_values))) / span, 1e-6, detail)
 
 
 def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dict) -> list[Comparison]:
@@ -231,28 +255,15 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     from ggncs_mb.simulation import Simulation
 
     sc = built.spacecraft[0]
-    vehicle = scenario.vehicle_of(scenario.spacecraft[0])
-    speeds = {w.name: w.speed_rpm * np.pi / 30 for w in vehicle.wheels}
-    rates = {a.name: np.radians(a.joint.rate_deg_s) for a in vehicle.appendages if a.joint.moves}
-    x0 = model.initial_state(wheel_speed=speeds, theta_dot=rates)
+    x0 = moving_initial_state(model, scenario.vehicle_of(scenario.spacecraft[0]))
     recorder = MemoryRecorder()
     Simulation(built).run(recorder, progress=False)
     t = recorder.t
     ref = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=t).x]
-    results = []
-    props = model.mass_properties(x0)
-    inertia = props["inertia_G"][[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
-    results.append(Comparison("system inertia at the start", float(np.max(np.abs(
-        recorder[f"{sc.name}/system_inertia_G"][0] - inertia)) / np.max(np.abs(inertia))), 1e-9,
-        "largest component difference, relative to the largest"))
-    frequencies = tree_frequencies(built, model, x0)
+    results = [inertia_at_start(recorder[f"{sc.name}/system_inertia_G"][0], model, x0)]
+    frequencies = moving_frequencies(built, model, x0)
     if frequencies is not None:
         results.append(frequencies)
-
-    def history(name: str, exu_values, ref_values) -> Comparison:
-        span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
-        return Comparison(name, float(np.max(np.abs(exu_values - ref_values))) / span, 1e-6,
-                          "largest difference over the run, relative to the largest range")
 
     omega_ref = np.array([s.omega_G for s in ref])
     results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref))
@@ -296,53 +307,40 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
 
     sc = built.spacecraft[0]
     vehicle = scenario.vehicle_of(scenario.spacecraft[0])
-    speeds = {w.name: w.speed_rpm * np.pi / 30 for w in vehicle.wheels}
-    rates = {a.name: np.radians(a.joint.rate_deg_s) for a in vehicle.appendages if a.joint.moves}
-    x0 = model.initial_state(wheel_speed=speeds, theta_dot=rates)
-    props = model.mass_properties(x0)
-    inertia = props["inertia_G"][[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    x0 = moving_initial_state(model, vehicle)
     recorder = MemoryRecorder()
     Simulation(built).run(recorder, progress=False)
     t = recorder.t
     ref = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=t).x]
     spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]  # the wheels' spin, left out of the channel
-    results = [Comparison("system inertia at the start", float(np.max(np.abs(
-        recorder[f"{sc.name}/system_inertia_G"][0] + spin - inertia)) / np.max(np.abs(inertia))), 1e-9,
-        "largest component difference, relative to the largest")]
+    results = [inertia_at_start(recorder[f"{sc.name}/system_inertia_G"][0] + spin, model, x0)]
 
-    f_ref = np.sort(model.eigenfrequencies(x0))
-    f_ref = f_ref[f_ref > 1e-6]
-    if f_ref.size:
-        values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False,
-                                                             useAbsoluteValues=True)[0])
-        f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))[-f_ref.size:]
-        results.append(Comparison("coupled eigenfrequencies", float(np.max(np.abs(f_exu - f_ref) / f_ref)), 1e-6,
-                                  f"{f_ref.size} frequencies, {f_ref.min():.4g}-{f_ref.max():.4g} Hz"))
+    frequencies = moving_frequencies(built, model, x0)  # exudyn projects its joint constraints out
+    if frequencies is not None:
+        results.append(frequencies)
 
     step = scenario.simulation.step_s or scenario.simulation.output_step_s
     order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this" if sc.jointed
                   else "largest difference over the run, relative to the largest range")
 
-    def history(name: str, exu_values, ref_values) -> Comparison:
-        span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
-        return Comparison(name, float(np.max(np.abs(exu_values - ref_values))) / span, 1e-6, order_note)
-
     omega_ref = np.array([s.omega_G for s in ref])
-    results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref))
+    results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref,
+                           order_note))
     data["omega"] = (t, recorder[f"{sc.name}/omega_B"], omega_ref)
     data["frequencies"] = ([], [], [])
     modal = {}
     for app in sc.jointed:
         results.append(history(f"joint {app.name} angle history", recorder[f"{sc.name}/joint_angle_{app.name}"][:, 0],
-                               np.array([s.theta[app.name] for s in ref])))
-    for name in speeds:
-        results.append(history(f"wheel {name} speed history", recorder[f"{sc.name}/wheel_speed_{name}"][:, 0],
-                               np.array([s.wheel_speed[name] for s in ref])))
+                               np.array([s.theta[app.name] for s in ref]), order_note))
+    for wheel in vehicle.wheels:
+        results.append(history(f"wheel {wheel.name} speed history",
+                               recorder[f"{sc.name}/wheel_speed_{wheel.name}"][:, 0],
+                               np.array([s.wheel_speed[wheel.name] for s in ref]), order_note))
     for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
         eta_exu = recorder[f"{sc.name}/modal_{app.name}"]
         eta_ref = np.array([s.eta[app.name] for s in ref])
         modal[app.name] = (eta_exu, eta_ref)
-        results.append(history(f"modal coordinates of {app.name}", eta_exu, eta_ref))
+        results.append(history(f"modal coordinates of {app.name}", eta_exu, eta_ref, order_note))
     data["modal"] = (t, modal)
     h = recorder[f"{sc.name}/angular_momentum_I"]
     external = any(load.type == "step_torque" for load in scenario.spacecraft[0].loads)  # wheel motors are internal

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..frames.geodetic import cartesian_to_geodetic
+from ..results import ChannelSpec
 from .atmosphere import Atmosphere, corotating_wind_I
 from .magnetic import IGRF, TiltedDipole
 from .perturbations import BodyState, EnvironmentContext
@@ -42,7 +43,8 @@ class EnvironmentProbe:
     shadow: str
 
     def channel_names(self) -> list[str]:
-        names = ["altitude", "latitude", "longitude"]
+        """The channels :meth:`evaluate` gives (the geodetic ones are :class:`GeodeticOutputs`')."""
+        names = []
         if self.atmosphere is not None:
             names += ["density", "mach", "dynamic_pressure"]
         if self.magnetic_field is not None:
@@ -88,9 +90,7 @@ class GeodeticOutputs:
         self.rotation = rotation
         self.planet = planet
 
-    def channels(self) -> list:
-        from ..results import ChannelSpec
-
+    def channels(self) -> list[ChannelSpec]:
         return [ChannelSpec(name, *CHANNELS[name]) for name in self.NAMES]
 
     def capture(self, mbs, state: BodyState) -> tuple[float, FloatArray]:

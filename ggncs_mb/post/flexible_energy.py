@@ -139,16 +139,14 @@ def damping_power(part: FlexiblePart, eta_dot: FloatArray) -> FloatArray:
     return -np.sum(part.damping * eta_dot * eta_dot, axis=-1)
 
 
-def mass_properties(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, FloatArray]]
-                    ) -> tuple[float, FloatArray, FloatArray]:
-    """Total mass (kg), centre of mass (K, 3; m, node frame) and inertia about it (K, 3, 3; kg m^2)
-    of the deformed system at K instants.
-
-    ``flexible`` pairs each part with its (K, m) modal coordinates; the grids sit at x_k + Psi eta
-    (the translational model the FFRF body holds, so no grid rotational inertia).
-    """
-    count = len(flexible[0][1]) if flexible else 1
-    total = sum(part.mass for part in rigid) + sum(part.invariants.mass for part, _ in flexible)
+def moments(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, FloatArray]], count: int | None = None
+            ) -> tuple[float, FloatArray, FloatArray, FloatArray]:
+    """Mass (kg), first moment sum m p (K, 3) and second moment sum m p p^T (K, 3, 3) about the node
+    origin, and the rigid parts' own inertias (3, 3), of the parts at K instants (``flexible`` pairs
+    each part with its (K, m) modal coordinates; its grids at x + Psi eta; ``count``: K when no part
+    is flexible, 1 by default)."""
+    count = len(flexible[0][1]) if flexible else (count or 1)
+    mass = sum(part.mass for part in rigid) + sum(part.invariants.mass for part, _ in flexible)
     first = np.zeros((count, 3))
     second = np.zeros((count, 3, 3))
     own = np.zeros((3, 3))
@@ -159,6 +157,46 @@ def mass_properties(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, F
     for part, eta in flexible:
         first += part.invariants.first_moment(eta)
         second += part.invariants.second_moment(eta)
-    com = first / total
-    about_com = second - total * np.einsum("ki,kj->kij", com, com)
-    return float(total), com, _inertia_of_second_moment(about_com) + own
+    return float(mass), first, second, own
+
+
+def about_centre(mass: float | FloatArray, first: FloatArray, second: FloatArray, own: FloatArray
+                 ) -> tuple[FloatArray, FloatArray]:
+    """Centre of mass (K, 3) and inertia about it (K, 3, 3) from :func:`moments` (``mass`` scalar or (K,))."""
+    mass = np.broadcast_to(np.asarray(mass, dtype=float), (len(first),))
+    com = first / mass[:, None]
+    return com, _inertia_of_second_moment(second - mass[:, None, None] * np.einsum("ki,kj->kij", com, com)) + own
+
+
+def momenta(v_B: FloatArray, omega_B: FloatArray, rigid: list[RigidPart],
+            flexible: list[tuple[FlexiblePart, FloatArray, FloatArray]]) -> tuple[FloatArray, FloatArray]:
+    """Linear momentum sum m v_p and angular momentum about the node origin sum (m p x v_p + J omega)
+    of the parts at K instants (both (K, 3), B); for a flexible part
+    s x v + J(eta) omega + sum m p x u' from its invariants."""
+    linear = np.zeros((len(v_B), 3))
+    angular = np.zeros((len(v_B), 3))
+    for part in rigid:
+        v_c = v_B + cross(omega_B, part.com_B)
+        linear += part.mass * v_c
+        angular += part.mass * cross(part.com_B, v_c) + omega_B @ part.inertia_cm_B.T
+    for part, eta, eta_dot in flexible:
+        inv = part.invariants
+        s = inv.first_moment(eta)
+        J = _inertia_of_second_moment(inv.second_moment(eta))
+        linear += inv.mass * v_B + cross(omega_B, s) + eta_dot @ inv.s1
+        angular += (cross(s, v_B) + np.einsum("kij,kj->ki", J, omega_B) + eta_dot @ inv.c
+                    + np.einsum("ki,kj,ija->ka", eta, eta_dot, inv.d))
+    return linear, angular
+
+
+def mass_properties(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, FloatArray]]
+                    ) -> tuple[float, FloatArray, FloatArray]:
+    """Total mass (kg), centre of mass (K, 3; m, node frame) and inertia about it (K, 3, 3; kg m^2)
+    of the deformed system at K instants.
+
+    ``flexible`` pairs each part with its (K, m) modal coordinates; the grids sit at x_k + Psi eta
+    (the translational model the FFRF body holds, so no grid rotational inertia).
+    """
+    mass, first, second, own = moments(rigid, flexible)
+    com, inertia = about_centre(mass, first, second, own)
+    return mass, com, inertia
