@@ -18,7 +18,7 @@ from ggncs_mb.environment.gravity import PointMassGravity, ZonalGravity
 from ggncs_mb.environment.planets import EARTH
 
 MU, R = EARTH.gm, EARTH.gravity_radius
-GGM03S = Path(__file__).resolve().parents[2] / "shared" / "environment-data" / "GGM03S.txt"
+GGM03S = Path(__file__).resolve().parent / "data" / "environment-data" / "GGM03S.txt"
 
 
 def independent_zonal_part(r, pole, J):
@@ -76,7 +76,6 @@ def test_zonal_field_is_axisymmetric_about_its_pole():
     np.testing.assert_allclose(g.acceleration(quat_rotate(q, r)), quat_rotate(q, g.acceleration(r)), rtol=1e-12)
 
 
-@pytest.mark.skipif(not GGM03S.exists(), reason="shared/environment-data/GGM03S.txt not beside the checkout")
 def test_egm96_zonals_agree_with_ggm03s():
     header, *rows = GGM03S.read_text().splitlines()[:40]
     ggm_c = {}

@@ -151,9 +151,7 @@ def test_an_appendage_straight_from_nastran_results(tmp_path):
     # are NASTRAN's (the importer's own tests compare them with the F06 and OP2 tables).
     from pathlib import Path
 
-    data = Path(__file__).resolve().parents[2] / "shared" / "nastran" / "satk_bar"
-    if not data.is_dir():
-        pytest.skip("shared/nastran not beside the checkout")
+    data = Path(__file__).resolve().parent / "data" / "nastran" / "satk_bar"
     appendage = {"name": "bar", "type": "flexible", "nastran_bdf": str(data / "pn_mwe_s-solution_1.dat"),
                  "nastran_op2": str(data / "pn_mwe_s-solution_1.op2"), "nastran_units": "mm-kg-s", "mode_count": 3}
     scenario = make_scenario(

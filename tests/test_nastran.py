@@ -2,7 +2,8 @@
 
 Run: ``pytest -q tests/test_nastran.py``
 
-References (all files under /work/shared/nastran, written by MSC / Simcenter (NX) Nastran, never edited here):
+References (all files under tests/data/nastran, copied unchanged from pyNastran's models; written by MSC /
+Simcenter (NX) Nastran, never edited here):
 
 [F06-BEAM]  beam_modes/beam_modes.f06 (Simcenter Nastran 2019.2): REAL EIGENVALUES table and the GRID POINT
             WEIGHT GENERATOR output (M0 about the basic origin), parsed below from the printed text.
@@ -38,9 +39,7 @@ from ggncs_mb.flexible import nastran as nas
 from ggncs_mb.flexible.modeset import ModeSet
 from ggncs_mb.flexible.nastran import NastranImportError
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "nastran"
-needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/nastran not beside the checkout")
-pytestmark = needs_data
+DATA = Path(__file__).resolve().parent / "data" / "nastran"
 
 BEAM_BDF = DATA / "beam_modes" / "beam_modes.dat"
 BEAM_OP2 = DATA / "beam_modes" / "beam_modes_m1.op2"

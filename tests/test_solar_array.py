@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from fem_modes import make_solar_array
 from fem_modes.solar_array import (
@@ -200,12 +201,41 @@ def test_modes_are_mass_and_stiffness_orthogonal(wing):
     assert np.max(np.abs(np.diag(kk) / w2 - 1.0)) < 1e-8
 
 
+def _residual_norms(model, modes, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues omega^2 of the first ``n`` modes and their residual norms ||K x - lam M x||_{M^-1} (free DOF)."""
+    f = model.free_dofs()
+    K, M = modes.K[np.ix_(f, f)], modes.M[np.ix_(f, f)]
+    phi = modes.shapes[:n][:, f].T
+    lam = (2.0 * np.pi * modes.frequencies_hz[:n]) ** 2
+    r = K @ phi - (M @ phi) * lam
+    chol = scipy.linalg.cho_factor(M)
+    return lam, np.sqrt(np.sum(r * scipy.linalg.cho_solve(chol, r), axis=0))
+
+
 def test_dense_and_sparse_eigensolvers_agree(wing):
-    """LAPACK divide and conquer on the whole spectrum against ARPACK shift-invert Lanczos (30 modes)."""
-    _, dense, sparse = wing
-    np.testing.assert_allclose(sparse.frequencies_hz, dense.frequencies_hz[:30], rtol=1e-8)
-    overlap = np.abs(np.sum(sparse.shapes * (dense.shapes[:30] @ dense.M), axis=1))
-    np.testing.assert_allclose(overlap, 1.0, atol=1e-8)
+    """LAPACK divide and conquer on the whole spectrum against ARPACK shift-invert Lanczos (30 modes).
+
+    The tolerance is each solver's own a-posteriori accuracy, not a fixed number (a fixed 1e-8 failed
+    on another BLAS): for the symmetric-definite pencil (K, M) and an M-normalised x, some eigenvalue
+    lies within eta = ||K x - lam M x||_{M^-1} of lam (Parlett, The Symmetric Eigenvalue Problem,
+    thm 15.9.1). Both solvers' values are within their eta of the same eigenvalue, so
+    |f_s / f_d - 1| <= (eta_d + eta_s) / (2 lam). The residual is evaluated in double precision, so
+    eta includes its own rounding (eps ||K|| ||x||): the bound is then loose but never too tight.
+    For the shapes, sin(angle) <= (eta_d + eta_s) / gap (Davis-Kahan), with gap the distance to the
+    nearest other eigenvalue, so 1 - |x_s^T M x_d| <= sin^2 + the overlap's own rounding (1e-14).
+    """
+    model, dense, sparse = wing
+    n = len(sparse.frequencies_hz)
+    lam_d, eta_d = _residual_norms(model, dense, n)
+    _, eta_s = _residual_norms(model, sparse, n)
+    bound = (eta_d + eta_s) / (2.0 * lam_d)
+    assert np.all(bound < 1e-5)  # the bound itself says something
+    assert np.all(np.abs(sparse.frequencies_hz / dense.frequencies_hz[:n] - 1.0) <= bound)
+    lam_all = (2.0 * np.pi * dense.frequencies_hz) ** 2
+    gap = np.array([np.min(np.abs(np.delete(lam_all, i) - lam_all[i])) for i in range(n)])
+    sin_bound = (eta_d + eta_s) / gap
+    overlap = np.abs(np.sum(sparse.shapes * (dense.shapes[:n] @ dense.M), axis=1))
+    assert np.all(1.0 - overlap <= sin_bound**2 + 1e-14)
 
 
 def test_modeset_file_is_exact_for_its_lumped_mass_matrix(generated, wing):

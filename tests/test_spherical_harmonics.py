@@ -1,6 +1,7 @@
 """Tests of spherical_harmonics.py. Each test names the source of its reference and the reason of its tolerance.
 
-Run: ``cd /work/scratch/shgrav && /work/venv/bin/python -m pytest -q test_spherical_harmonics.py``.
+Run: ``pytest -q tests/test_spherical_harmonics.py``. The full GGM03S and GMM-2B files are copies in
+tests/data/environment-data (provenance and licence in its README).
 """
 
 from __future__ import annotations
@@ -23,15 +24,14 @@ from ggncs_mb.environment.spherical_harmonics import (
 
 HERE = Path(__file__).resolve().parent / "data"
 ROOT = Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared" / "environment-data"
+SHARED = HERE / "environment-data"
 GGM03S_60 = ROOT / "ggncs_mb" / "data" / "GGM03S_60.txt"
 GGM2B_60 = ROOT / "ggncs_mb" / "data" / "GGM2B_60.txt"
 
 
 def need(path: Path) -> Path:
-    """Skip a test whose reference file lives in the shared folder when that is not beside the checkout."""
-    if not path.exists():
-        pytest.skip(f"{path} not beside the checkout")
+    """A reference file of tests/data; its absence is a broken checkout, so it fails the test."""
+    assert path.exists(), f"{path} is missing from the checkout"
     return path
 EPS = np.finfo(float).eps
 

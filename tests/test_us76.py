@@ -26,8 +26,7 @@ from ggncs_mb.environment import us76
 from ggncs_mb.environment.us76 import M0, R0, USStandardAtmosphere1976
 
 ATM = USStandardAtmosphere1976()
-CSV_PATH = Path(__file__).resolve().parents[2] / "shared" / "environment-data" / "USStandardAtmosphere1976.csv"
-needs_csv = pytest.mark.skipif(not CSV_PATH.exists(), reason="shared/environment-data not beside the checkout")
+CSV_PATH = Path(__file__).resolve().parent / "data" / "environment-data" / "USStandardAtmosphere1976.csv"
 
 
 def half_unit_rel(printed: str) -> float:
@@ -54,7 +53,6 @@ def read_shared_table() -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     return alt, temp, rho, [r[2] for r in rows]
 
 
-@needs_csv
 def test_shared_table_is_indexed_by_geopotential_altitude() -> None:
     """The CSV's altitude column is geopotential altitude H (m'), not geometric altitude.
 
@@ -70,10 +68,9 @@ def test_shared_table_is_indexed_by_geopotential_altitude() -> None:
     assert alt[0] == -5000.0 and alt[-1] == 86000.0 and np.all(np.diff(alt) == 500.0)
 
 
-@needs_csv
 def test_shared_table_below_86km() -> None:
     """Density and temperature vs the shared CSV (source: Basilisk supportData, "tabulated from the 1976
-    standard by a public calculator", see /work/shared/environment-data/README.md).
+    standard by a public calculator", see tests/data/environment-data/README.md).
 
     The CSV prints 6 significant figures.  Temperature: its column is the molecular-scale temperature
     T_M, since it ignores the M/M0 correction between 80 and 86 km exactly like the standard's own
@@ -102,7 +99,6 @@ def test_shared_table_below_86km() -> None:
     assert worst <= 1.5
 
 
-@needs_csv
 def test_shared_table_rows_beyond_the_lower_atmosphere() -> None:
     """The last three CSV rows (H = 85, 85.5, 86 km' = Z 86.15-87.18 km) are outside the standard's
     lower part; the calculator simply continued the isothermal T_M = 186.946 K layer with M = M0.
