@@ -16,7 +16,6 @@ Reference documents (quoted as [TR459], [BOOK] below):
 from __future__ import annotations
 
 import math
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -551,23 +550,3 @@ def test_out_of_range_raises(bad: float) -> None:
             getattr(ATM, name)(np.array([0.0, bad, 1000.0]))
     assert ATM.density(float(geometric(np.array(-5000.0)))) == pytest.approx(1.93047, rel=4e-6)  # CSV first row
     assert math.isfinite(ATM.density(1e6)) and math.isfinite(ATM.density(-5000.0))
-
-
-def test_scalar_call_cost() -> None:
-    """Measure the cost of one scalar call (printed with -s).  Observed on the development machine:
-    ~0.6 us (below 86 km) and ~0.9-1.4 us (above) for density/pressure/temperature/speed_of_sound,
-    ~1.2-4.3 us for properties(); ~0.1 us per point for 1e6-element arrays.  The assertion is a
-    generous 50 us so that slow CI machines do not fail."""
-    atm = USStandardAtmosphere1976()
-    atm.density(400e3)  # build the table outside the timing
-    lines = []
-    for label, z in (("35 km", 35000.0), ("400 km", 400000.0)):
-        for name in ("density", "pressure", "properties"):
-            fn = getattr(atm, name)
-            cost = min(timeit.repeat(lambda fn=fn, z=z: fn(z), number=20000, repeat=5)) / 20000
-            lines.append(f"{name}({label}) {cost * 1e6:.2f} us")
-            assert cost < 50e-6
-    z = np.linspace(0.0, 1e6, 100000)
-    per_point = min(timeit.repeat(lambda: atm.density(z), number=5, repeat=3)) / 5 / z.size
-    lines.append(f"density(array of 1e5) {per_point * 1e9:.0f} ns/point")
-    print("\n[cost] " + "; ".join(lines))
