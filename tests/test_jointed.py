@@ -193,6 +193,7 @@ def test_validate_covers_the_joints_build_and_reports_its_second_order_error():
     assert not results["modal coordinates of wing"].passed
 
 
+@pytest.mark.slow  # 800,000 generalized-alpha steps: about 2 minutes alone, 4 beside other tests
 def test_at_25_microseconds_the_joints_build_meets_the_issues_bound():
     """The issue's 1e-6 of the range for hub rate and modal coordinates over 20 s, reached by the
     joints build at a 25 us step (800,000 generalized-alpha steps, some 40 s here). Measured: hub rate

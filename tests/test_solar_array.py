@@ -323,8 +323,9 @@ def _mystran() -> str | None:
     return exe if exe and Path(exe).exists() else None
 
 
-@pytest.mark.skipif(_mystran() is None, reason="no MYSTRAN executable (set MYSTRAN=/path/to/mystran)")
+@pytest.mark.mystran
 def test_deck_solved_by_mystran(generated, wing, tmp_path):
+    assert _mystran() is not None, "no MYSTRAN executable: set MYSTRAN=/path/to/mystran"
     _, modes, _ = wing
     deck = tmp_path / "wing.dat"
     shutil.copy(generated / "solar_array.bdf", deck)
