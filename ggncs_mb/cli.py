@@ -280,10 +280,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
             modeset = ModeSet.load(files[0])
         elif len(files) == 2:
             bdf, op2 = sorted(files, key=lambda p: p.suffix.lower() == ".op2")
-            if args.units is None:
-                raise UserError("--units: name the NASTRAN unit system of the model (m-kg-s, mm-kg-s, mm-t-s, "
-                                "in-lbf-s, ft-slug-s)")
-            modeset = read_nastran_modes(bdf, op2, args.units, interface_grid=args.interface_grid)
+            modeset = read_nastran_modes(bdf, op2, args.units, interface_grid=args.interface_grid,
+                                         bar_rotary_inertia=args.bar_rotary_inertia)
         else:
             raise UserError("expected a mode-set file (.h5) or a BDF and its OP2")
     except (ModeSetError, NastranImportError, FileNotFoundError) as exc:
@@ -291,6 +289,11 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from .flexible.ffrf_checks import format_dropped_terms
 
     print(format_mode_table(modeset))
+    problem = modeset.appendage_problem()
+    import textwrap
+
+    print(textwrap.fill(f"as an appendage: refused: {problem}", 118, subsequent_indent="  ") if problem else
+          f"as an appendage: cantilevered at grid {modeset.interface_grid}, no rigid-body mode")
     print(format_dropped_terms(modeset))
     if args.save:
         print(f"saved: {modeset.save(args.save)}")
@@ -358,8 +361,13 @@ def parser() -> argparse.ArgumentParser:
                                        "interface, and the checks (mass orthogonality, total mass, effective mass "
                                        "sums) of a mode-set file or of NASTRAN normal-modes results.")
     modes.add_argument("files", nargs="+", metavar="FILE", help="a .h5 mode set, or a .bdf/.dat and its .op2")
-    modes.add_argument("--units", help="NASTRAN unit system: m-kg-s, mm-kg-s, mm-t-s, in-lbf-s, ft-slug-s")
-    modes.add_argument("--interface-grid", type=int, help="grid where the appendage attaches")
+    modes.add_argument("--units", help="NASTRAN unit system: m-kg-s, mm-kg-s, mm-t-s, in-lbf-s, ft-slug-s "
+                                       "(default: the deck's PARAM,UNITSYS; both and different is an error)")
+    modes.add_argument("--interface-grid", type=int, help="grid where the appendage attaches (default: the one "
+                                                          "grid clamped in all six DOF)")
+    modes.add_argument("--bar-rotary-inertia", action="store_true",
+                       help="add the CBAR/CBEAM bending rotary inertia rho I L / 2 per end to the lumped mass "
+                            "(as the importer's bar_rotary_inertia=True; Simcenter 2022 runs have it)")
     modes.add_argument("--save", metavar="FILE", help="write the imported mode set (SI) to this .h5 file")
     modes.set_defaults(func=cmd_modes)
     return p

@@ -18,6 +18,12 @@ interface:
 Invariants (checked at construction): shapes and masses consistent in size, positive masses and
 frequencies, symmetric positive semi-definite grid inertias. The class is immutable; :meth:`select`
 returns a new ModeSet.
+
+The ``boundary`` is checked against the data by :meth:`ModeSet.boundary_problem` (when a file is loaded,
+and when a mode set becomes an appendage): a "cantilevered" set has no rigid-body modes (f at most
+:data:`RIGID_BODY_FREQUENCY_RATIO` of the set's highest frequency) and its interface grid does not move in
+any mode; a "free" set has rigid-body modes or an interface grid that moves. An appendage needs a
+cantilevered set (:meth:`ModeSet.appendage_problem`): its joint holds the interface grid to the body.
 """
 
 from __future__ import annotations
@@ -33,6 +39,17 @@ FloatArray = NDArray[np.float64]
 
 class ModeSetError(ValueError):
     """Inconsistent mode-set data."""
+
+
+# A mode at most this fraction of the set's highest frequency is a rigid-body mode ("~0 Hz"): NASTRAN's
+# free-free rigid-body modes come out at 1e-7..1e-6 of the first elastic frequency (float32 eigenvalues of
+# roundoff size, plate_py 0.0044 Hz against 6333 Hz), while appendage modes span at most ~3 decades. It is
+# the criterion of the mode table's rigid-body flag (nastran.mode_table).
+RIGID_BODY_FREQUENCY_RATIO = 1e-4
+# The interface grid of a cantilevered set is fixed: its translations at most this fraction of the largest
+# grid translation of the mode, its rotations times the set's extent likewise (NASTRAN writes exact zeros
+# for SPC'd DOF; 1e-6 leaves room for a set that was rotated or written in another precision).
+INTERFACE_MOTION_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -101,6 +118,65 @@ class ModeSet:
     @property
     def interface_index(self) -> int:
         return int(np.nonzero(self.grid_ids == self.interface_grid)[0][0])
+
+    def rigid_body_modes(self) -> list[int]:
+        """Indices (from 0) of the modes at ~0 Hz: f <= RIGID_BODY_FREQUENCY_RATIO x the highest frequency."""
+        if not self.n_modes:
+            return []
+        f = np.asarray(self.frequencies_hz)
+        return [int(i) for i in np.nonzero(f <= RIGID_BODY_FREQUENCY_RATIO * float(f.max()))[0]]
+
+    def interface_motion(self) -> FloatArray:
+        """(n_modes,) largest motion of the interface grid in each mode, relative to the mode's largest grid
+        translation (rotations counted times the largest grid distance from the interface); 0 when fixed."""
+        if not self.n_modes:
+            return np.zeros(0)
+        extent = float(np.max(np.linalg.norm(self.positions_A - self.positions_A[self.interface_index], axis=1)))
+        at = self.shapes[:, self.interface_index, :]
+        motion = np.maximum(np.abs(at[:, :3]).max(axis=1), extent * np.abs(at[:, 3:]).max(axis=1))
+        scale = np.abs(self.shapes[:, :, :3]).max(axis=(1, 2))
+        scale = np.where(scale > 0, scale, np.maximum(extent * np.abs(self.shapes[:, :, 3:]).max(axis=(1, 2)), 1e-300))
+        return motion / scale
+
+    def _describe_modes(self, indices: list[int]) -> str:
+        shown = ", ".join(f"{i + 1} ({self.frequencies_hz[i]:.3g} Hz)" for i in indices[:8])
+        return shown + (f" and {len(indices) - 8} more" if len(indices) > 8 else "")
+
+    def boundary_problem(self) -> str | None:
+        """Why the data contradict ``boundary``, or None: see the module docstring."""
+        rigid = self.rigid_body_modes()
+        moving = [int(i) for i in np.nonzero(self.interface_motion() > INTERFACE_MOTION_TOLERANCE)[0]]
+        if self.boundary == "cantilevered":
+            problems = []
+            if rigid:
+                problems.append(f"has {len(rigid)} rigid-body (~0 Hz) mode(s): {self._describe_modes(rigid)}")
+            if moving:
+                problems.append(f"its interface grid {self.interface_grid} moves in mode(s) "
+                                f"{self._describe_modes(moving)}")
+            if problems:
+                return ("boundary 'cantilevered' but the mode set " + " and ".join(problems)
+                        + "; expected the modes of the appendage clamped at its interface grid (no mode below "
+                        f"{RIGID_BODY_FREQUENCY_RATIO:g} x the highest frequency, the interface grid fixed)")
+        elif not rigid and not moving and self.n_modes:
+            return (f"boundary 'free' but the interface grid {self.interface_grid} is fixed in every mode and "
+                    "there is no rigid-body mode: these are cantilevered modes; expected boundary 'cantilevered'")
+        return None
+
+    def appendage_problem(self) -> str | None:
+        """Why this mode set cannot be a flexible appendage (its joint holds the interface grid), or None."""
+        problem = self.boundary_problem()
+        if problem is not None:
+            return problem
+        if self.boundary == "free":
+            rigid = self.rigid_body_modes()
+            what = (f"{len(rigid)} rigid-body (~0 Hz) mode(s) {self._describe_modes(rigid)}" if rigid
+                    else "no rigid-body mode left, but its interface grid moves in the elastic modes")
+            return (f"a free-free mode set (boundary 'free': {what}) cannot be an appendage: the joint holds the "
+                    f"interface grid {self.interface_grid} to the body, so the rigid-body modes would let the "
+                    "appendage float relative to it and the free-free elastic modes move the grid the joint holds; "
+                    "expected the modes of the appendage clamped at its interface grid (boundary 'cantilevered': "
+                    "a SOL 103 run with that grid in an SPC1 123456)")
+        return None
 
     def mass_matrix_6n(self) -> FloatArray:
         """The lumped 6N x 6N mass matrix (grid translations then rotations, per grid)."""
@@ -175,5 +251,9 @@ class ModeSet:
                                                    "shapes", "frequencies_hz", "generalized_masses",
                                                    "damping_ratios")}
             extra = {k.removeprefix("extra:"): str(v) for k, v in f.attrs.items() if k.startswith("extra:")}
-            return cls(**data, interface_grid=int(f.attrs["interface_grid"]), boundary=str(f.attrs["boundary"]),
-                       source=str(f.attrs["source"]), name=str(f.attrs["name"]), extra=extra)
+            modeset = cls(**data, interface_grid=int(f.attrs["interface_grid"]), boundary=str(f.attrs["boundary"]),
+                          source=str(f.attrs["source"]), name=str(f.attrs["name"]), extra=extra)
+        problem = modeset.boundary_problem()
+        if problem is not None:
+            raise ModeSetError(f"{path}: {problem}")
+        return modeset

@@ -10,7 +10,8 @@ What is read
 - The OP4 (pyNastran ``read_op4``): KAA, MAA and MUG1 of a Craig-Bampton external superelement.
 
 Everything returned is SI (m, kg, s, N, rad). The NASTRAN unit system is named with ``units``
-(:data:`UNIT_SYSTEMS`): "m-kg-s", "mm-kg-s" (force unit kg mm/s^2 = 1 mN), "mm-t-s" (force N),
+or, when not named, taken from the deck's PARAM,UNITSYS (MN-MM, N-MM, N-M, LBF-IN, LBF-FT; both given and
+different is an error) (:data:`UNIT_SYSTEMS`): "m-kg-s", "mm-kg-s" (force unit kg mm/s^2 = 1 mN), "mm-t-s" (force N),
 "in-lbf-s" (mass unit lbf s^2/in = 175.127 kg), "ft-slug-s".
 
 Mode shapes and generalized masses
@@ -111,6 +112,8 @@ __all__ = [
     "ModeTable",
     "NastranImportError",
     "UnitSystem",
+    "craig_bampton_appendage_problem",
+    "deck_unit_system",
     "format_mode_table",
     "lumped_grid_masses",
     "mode_table",
@@ -564,7 +567,7 @@ def _rigid_body_mass(masses: FloatArray, inertias: FloatArray, positions: FloatA
 # BDF + OP2 -> ModeSet
 # --------------------------------------------------------------------------------------------------------------
 
-def read_nastran_modes(bdf_path: str | Path, op2_path: str | Path, units: str | UnitSystem,
+def read_nastran_modes(bdf_path: str | Path, op2_path: str | Path, units: str | UnitSystem | None = None,
                        interface_grid: int | None = None, boundary: str = "auto", name: str | None = None, *,
                        frame: int | Sequence[Sequence[float]] | NDArray[np.float64] | None = None,
                        subcase: int | None = None, count: int | None = None,
@@ -578,8 +581,9 @@ def read_nastran_modes(bdf_path: str | Path, op2_path: str | Path, units: str | 
     bdf_path, op2_path:
         The input deck (with its INCLUDEs) and the OP2 of the run.
     units:
-        The NASTRAN unit system of the deck, e.g. "mm-kg-s" (see :data:`UNIT_SYSTEMS`). A PARAM,UNITSYS
-        in the deck that contradicts it is an error.
+        The NASTRAN unit system of the deck, e.g. "mm-kg-s" (see :data:`UNIT_SYSTEMS`); default: the one
+        the deck's PARAM,UNITSYS names (an error if it has none). A PARAM,UNITSYS that contradicts it is an
+        error (:func:`deck_unit_system`).
     interface_grid:
         The grid the appendage attaches by; default: the one grid that SPC/SPC1 cards clamp in all six
         DOF and that does not move in the modes (an error if there is none or several).
@@ -693,7 +697,41 @@ def _spc_clamped_grids(model: Any) -> set[int]:
     return {nid for nid, c in comps.items() if set("123456") <= c}
 
 
-def modes_from_models(model: Any, op2: Any, units: str | UnitSystem, *, interface_grid: int | None = None,
+_UNITS_HINT = "--units on the command line, nastran_units in a scenario, units= in read_nastran_modes"
+
+
+def deck_unit_system(model: Any, units: str | UnitSystem | None, bdf_label: str = "BDF") -> UnitSystem:
+    """The unit system of a deck: ``units`` if given, else the one its PARAM,UNITSYS names.
+
+    A PARAM,UNITSYS that contradicts ``units`` is an error, as is a deck with neither (nothing in a NASTRAN
+    deck says its units otherwise); a UNITSYS value this importer does not know is an error without
+    ``units`` and a warning with it (it cannot be checked).
+    """
+    param = model.params.get("UNITSYS")
+    unitsys = getattr(param, "values", [None])[0] if param is not None else None
+    deck = None
+    if isinstance(unitsys, str) and unitsys.strip():
+        deck = _UNITSYS.get(unitsys.strip().upper())
+        if deck is None:
+            known = ", ".join(f"{k} ({v})" for k, v in _UNITSYS.items())
+            if units is None:
+                raise NastranImportError(f"{bdf_label}: PARAM,UNITSYS,{unitsys} is not a unit system this importer "
+                                         f"knows ({known}); name the units ({_UNITS_HINT})")
+            warnings.warn(f"{bdf_label}: PARAM,UNITSYS,{unitsys} is unknown here ({known}); using "
+                          f"{unit_system(units).name} as given", stacklevel=3)
+    if units is None:
+        if deck is None:
+            raise NastranImportError(f"{bdf_label}: the deck has no PARAM,UNITSYS, so its unit system must be named "
+                                     f"({_UNITS_HINT}): one of {', '.join(UNIT_SYSTEMS)}")
+        return UNIT_SYSTEMS[deck]
+    us = unit_system(units)
+    if deck is not None and deck != us.name:
+        raise NastranImportError(f"{bdf_label}: PARAM,UNITSYS,{unitsys} means {deck}, but units={us.name!r} was "
+                                 "given")
+    return us
+
+
+def modes_from_models(model: Any, op2: Any, units: str | UnitSystem | None = None, *, interface_grid: int | None = None,
                       boundary: str = "auto", name: str = "appendage",
                       frame: int | Sequence[Sequence[float]] | NDArray[np.float64] | None = None,
                       subcase: int | None = None, count: int | None = None,
@@ -704,15 +742,11 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem, *, interfac
     """:func:`read_nastran_modes` on an already read pyNastran BDF (cross-referenced) and OP2."""
     from pyNastran.bdf.mesh_utils.mass_properties import mass_properties
 
-    us = unit_system(units)
+    us = deck_unit_system(model, units, bdf_label)
     if boundary not in ("auto", "cantilevered", "free"):
         raise NastranImportError(f"boundary must be 'auto', 'cantilevered' or 'free', not {boundary!r}")
     if generalized_mass not in ("nastran", "lumped"):
         raise NastranImportError(f"generalized_mass must be 'nastran' or 'lumped', not {generalized_mass!r}")
-    unitsys = getattr(model.params.get("UNITSYS"), "values", [None])[0]
-    if isinstance(unitsys, str) and _UNITSYS.get(unitsys.strip().upper(), us.name) != us.name:
-        raise NastranImportError(f"{bdf_label}: PARAM,UNITSYS,{unitsys} means {_UNITSYS[unitsys.strip().upper()]}, "
-                                 f"but units={us.name!r} was given")
 
     subcase, ev = _select_eigenvectors(op2, subcase, op2_label)
     data = np.asarray(ev.data, dtype=float)
@@ -763,7 +797,8 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem, *, interfac
         candidates = sorted(set(fixed_ids) & _spc_clamped_grids(model))
         if len(candidates) != 1:
             what = f"several clamped grids {candidates[:8]}" if candidates else "no clamped grid"
-            raise NastranImportError(f"{bdf_label}: {what}; name the interface grid (interface_grid=)")
+            raise NastranImportError(f"{bdf_label}: {what}; name the interface grid (--interface-grid on the "
+                                     "command line, interface_grid in a scenario or in read_nastran_modes)")
         interface_grid = candidates[0]
     interface_grid = int(interface_grid)
     where = np.nonzero(op2_ids == interface_grid)[0]
@@ -1161,22 +1196,51 @@ def read_op4_craig_bampton(op4_path: str | Path, units: str | UnitSystem, n_boun
                                 f"NASTRAN OP4 {path.name} ({us.name}): KAA, MAA{', MUG1' if mug is not None else ''}")
 
 
+def craig_bampton_appendage_problem(op4_path: str | Path, units: str | UnitSystem = "m-kg-s") -> str:
+    """Why a Craig-Bampton OP4 cannot become a flexible appendage (always a reason; names the file).
+
+    The appendage body (exudyn's FFRF reduced-order body and the G-frame reference) is built from grid
+    positions, lumped grid masses and mode shapes at those grids, and is held by its joint at one interface
+    grid. An OP4 of an external superelement holds the reduced matrices only: KAA and MAA over the boundary
+    DOF (several grids, each to be held by the body) and the fixed-interface modal DOF, and MUG1 for the
+    boundary grids; it has no interior grid geometry or masses. Turning it into an appendage would need a
+    body that takes reduced mass and stiffness matrices (rigid-body mass D^T M_bb D, modal coupling
+    M_qb D, K_qq, M_qq with the boundary grids clamped to the body), which ggncs-mb does not have.
+    """
+    path = Path(op4_path)
+    try:
+        cb = read_op4_craig_bampton(path, units)
+    except NastranImportError as exc:
+        return f"{exc}; and an OP4 (Craig-Bampton matrices) cannot be a flexible appendage in any case"
+    grids = cb.n_boundary // 6
+    recovered = (cb.mug1.shape[0] // 6) if cb.mug1 is not None else 0
+    return (f"{path}: a Craig-Bampton OP4 (KAA, MAA: {cb.n_boundary} boundary DOF of {grids} grid(s) and "
+            f"{cb.n_modal} fixed-interface modes, first {cb.frequencies_hz[0]:.4g} Hz) cannot be a flexible "
+            "appendage: the appendage body is built from grid positions, grid masses and mode shapes at the "
+            f"grids and is held at one interface grid, and the OP4 has no grid geometry or masses (MUG1 recovers "
+            f"{recovered} boundary grid(s) only); expected a mode-set file (.h5) or the SOL 103 results (BDF and "
+            "OP2) of the component clamped at its interface grid")
+
+
 # --------------------------------------------------------------------------------------------------------------
 # command line (future ``ggncs modes``)
 # --------------------------------------------------------------------------------------------------------------
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python nastran.py BDF OP2 --units mm-kg-s [--interface G]``: print the mode table."""
+    """``python nastran.py BDF OP2 [--units mm-kg-s] [--interface G] [--bar-rotary-inertia]``: the mode table."""
     import argparse
 
     parser = argparse.ArgumentParser(description="Import NASTRAN normal modes and print the mode table")
     parser.add_argument("bdf")
     parser.add_argument("op2")
-    parser.add_argument("--units", required=True, choices=sorted(UNIT_SYSTEMS))
+    parser.add_argument("--units", choices=sorted(UNIT_SYSTEMS), help="default: the deck's PARAM,UNITSYS")
     parser.add_argument("--interface", type=int, default=None)
+    parser.add_argument("--bar-rotary-inertia", action="store_true",
+                        help="add the CBAR/CBEAM bending rotary inertia to the lumped mass")
     args = parser.parse_args(argv)
     try:
-        ms = read_nastran_modes(args.bdf, args.op2, args.units, interface_grid=args.interface)
+        ms = read_nastran_modes(args.bdf, args.op2, args.units, interface_grid=args.interface,
+                                bar_rotary_inertia=args.bar_rotary_inertia)
     except NastranImportError as exc:
         print(f"error: {exc}")
         return 1

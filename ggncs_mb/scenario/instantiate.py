@@ -242,17 +242,28 @@ _PLANET_GM = {
 
 def load_appendage_modes(appendage, base_dir: Path | None = None):
     """The mode set of a flexible appendage (from its file or its NASTRAN results), modes selected."""
-    from ..flexible.modeset import ModeSet
+    from ..flexible.modeset import ModeSet, ModeSetError
 
     band = tuple(appendage.modes_band_hz) if appendage.modes_band_hz else None
+    files = [resolve(f, base_dir) for f in (appendage.modes_file, appendage.nastran_bdf, appendage.nastran_op2)
+             if f is not None]
+    op4 = [f for f in files if f.suffix.lower() == ".op4"]
+    if op4:  # a Craig-Bampton superelement: refused with the reason (no grids to build the body from)
+        from ..flexible.nastran import craig_bampton_appendage_problem
+
+        raise ModeSetError(craig_bampton_appendage_problem(op4[0], appendage.nastran_units or "m-kg-s"))
     if appendage.modes_file is not None:
-        modes = ModeSet.load(resolve(appendage.modes_file, base_dir))
+        modes = ModeSet.load(files[0])
+        label = str(files[0])
     else:
         from ..flexible.nastran import read_nastran_modes
 
-        modes = read_nastran_modes(resolve(appendage.nastran_bdf, base_dir), resolve(appendage.nastran_op2, base_dir),
-                                   appendage.nastran_units, interface_grid=appendage.interface_grid,
+        modes = read_nastran_modes(files[0], files[1], appendage.nastran_units, interface_grid=appendage.interface_grid,
                                    name=appendage.name)
+        label = f"{files[0]} + {files[1]}"
+    problem = modes.appendage_problem()  # before the selection: the rigid-body modes are those of the file
+    if problem is not None:
+        raise ModeSetError(f"{label}: {problem}")
     modes = modes.select(appendage.mode_count, band, appendage.damping_ratio)
     if appendage.orientation_in_joint != type(appendage.orientation_in_joint)():
         modes = modes.rotated(appendage.C_JA)  # the builders and the reference take it in the joint frame

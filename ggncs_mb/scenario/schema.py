@@ -455,7 +455,8 @@ class AppendageSection(Section):
     modes_file: str | None = Field(None, description="mode set (ggncs HDF5), relative to the scenario file")
     nastran_bdf: str | None = Field(None, description="NASTRAN input deck of a SOL 103 run")
     nastran_op2: str | None = Field(None, description="its OP2 results")
-    nastran_units: Literal["m-kg-s", "mm-kg-s", "mm-t-s", "in-lbf-s", "ft-slug-s"] | None = None
+    nastran_units: Literal["m-kg-s", "mm-kg-s", "mm-t-s", "in-lbf-s", "ft-slug-s"] | None = Field(
+        None, description="the deck's unit system (default: its PARAM,UNITSYS; both and different is an error)")
     interface_grid: int | None = Field(None, description="NASTRAN grid where the appendage attaches "
                                                          "(default: the one clamped grid)")
     mode_count: int | None = Field(None, ge=1)
@@ -472,12 +473,13 @@ class AppendageSection(Section):
                 raise PydanticCustomError("appendage", "a rigid appendage needs mass_kg and inertia_kg_m2")
             RigidBodySection._inertia_is_physical(self.inertia_kg_m2)
         else:
-            nastran = (self.nastran_bdf, self.nastran_op2, self.nastran_units)
+            nastran = (self.nastran_bdf, self.nastran_op2)
             if (self.modes_file is None) == all(v is None for v in nastran):
-                raise PydanticCustomError("appendage", "a flexible appendage needs modes_file, or nastran_bdf, "
-                                                       "nastran_op2 and nastran_units (one of the two)")
+                raise PydanticCustomError("appendage", "a flexible appendage needs modes_file, or nastran_bdf and "
+                                                       "nastran_op2 (with nastran_units unless the deck has "
+                                                       "PARAM,UNITSYS), one of the two")
             if self.modes_file is None and any(v is None for v in nastran):
-                raise PydanticCustomError("appendage", "nastran_bdf, nastran_op2 and nastran_units go together")
+                raise PydanticCustomError("appendage", "nastran_bdf and nastran_op2 go together")
         damping = self.damping_ratio
         if damping is not None and any(d < 0 for d in np.atleast_1d(damping)):
             raise PydanticCustomError("appendage", "damping ratios must not be negative")
