@@ -6,6 +6,7 @@ joint, the rigid-body equivalence (the same motion as one rigid body with the co
 by the parallel-axis theorem); the flexible appendage's modal frequency on a clamped base.
 """
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,10 @@ from scipy.integrate import simpson
 
 from ggncs_mb.flexible.modeset import ModeSet
 from tests.helpers import make_scenario, run_in_memory
+
+# NASTRAN results written by MSC/Simcenter Nastran (see its README); being moved into tests/data/nastran
+DATA = Path(__file__).resolve().parents[2] / "shared" / "nastran"
+needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="NASTRAN test data not found")
 
 
 def ritz_cantilever(path, length=5.0, n_grids=11, grid_mass=2.0, frequencies=(0.3, 2.0), zeta=0.0):
@@ -114,16 +119,120 @@ def test_validate_the_seed_example_against_the_g_frame_reference(tmp_path, capsy
     assert "| coupled eigenfrequencies |" in report and (tmp_path / "validate_omega.png").exists()
 
 
-def test_modes_command(capsys):
-    from pathlib import Path
+def _mode_lines(text: str) -> dict[int, str]:
+    """The per-mode lines of the printed mode table (mode number -> line), before the FFRF table."""
+    table = text.split("what the translational FFRF body")[0]
+    pattern = re.compile(r"^\s{0,3}(\d+)\s+\d+\.\d{4}")
+    return {int(m.group(1)): line for line in table.splitlines() if (m := pattern.match(line))}
 
+
+def _ffrf_lines(text: str) -> dict[int, str]:
+    table = text.split("what the translational FFRF body")[1]
+    return {int(m.group(1)): line for line in table.splitlines() if (m := re.match(r"^\s+(\d+)\s+\d+\.\d{4}", line))}
+
+
+@needs_data
+def test_modes_command(tmp_path, capsys):
+    """``ggncs modes`` on NASTRAN results against NASTRAN's own printed and written numbers.
+
+    beam_modes (Simcenter 2019.2, in-lbf-s, no PARAM,UNITSYS): [F06] REAL EIGENVALUES of beam_modes.f06 parsed
+    with tests/test_nastran.py's reader. Printed frequencies (4 decimals) against CYCLES: half a unit of our
+    last digit (5e-5 Hz) plus half a unit of the F06's 7 digits plus float32 of the OP2 eigenvalue. Generalized
+    masses (printed to 4 significant digits, kg m^2) of the non-degenerate modes 5 (torsion) and 6 (axial)
+    against GENERALIZED MASS x (lbf s^2/in) in^2 = 0.11298 kg m^2 (the degenerate pairs' values depend on the
+    basis NASTRAN chose, see test_beam_generalized_masses_against_f06): half a unit of the 4 digits + the F06's.
+    Its "what the FFRF body leaves out" table: the torsion mode 5 moves the grids' rotations only, so the
+    translational FFRF body has no mass for it: said in words, not a number (it printed 0 Hz for the other
+    modes and 7e19 Hz before); the axial mode 6 has no rotation, so the FFRF body keeps it exactly and its
+    FFRF frequency is NASTRAN's CYCLES at the same print tolerance; no FFRF frequency is printed above twice
+    NASTRAN's highest (the dropped rotary inertia raises a mode by 1/sqrt(1 - share), here at most 19 %).
+
+    satk_bar (Simcenter 2022.1, PARAM,UNITSYS,MN-MM, so no --units): the printed effective-mass fractions
+    (0.1 %) against NASTRAN's EFMFACS table in the OP2 (float64): half a printed unit, 0.05 %, plus the 4.9e-5
+    relative lumping difference of the default (no CBAR rotary inertia; test_satk_default_lumping_effect).
+    """
     from ggncs_mb.cli import main
+    from tests.test_nastran import f06_real_eigenvalues, half_unit_rel, satk_matrices
 
-    root = Path(__file__).resolve().parents[1]
-    assert main(["modes", str(root / "fem_modes" / "solar_array.modeset.h5")]) == 0
+    beam = DATA / "beam_modes"
+    f06 = f06_real_eigenvalues(beam / "beam_modes.f06")
+    assert main(["modes", str(beam / "beam_modes.dat"), str(beam / "beam_modes_m1.op2"), "--units", "in-lbf-s",
+                 "--save", str(tmp_path / "beam.h5")]) == 0
     out = capsys.readouterr().out
-    assert "0.2509" in out and "7.3603" in out and "mass orthogonality" in out
+    rows = _mode_lines(out)
+    assert sorted(rows) == list(range(1, 11))
+    gm_unit = 175.126835246 * 0.0254**2  # kg m^2 per lbf s^2 in
+    for k, ref in enumerate(f06, start=1):
+        _, f, gm = rows[k].split("|")[0].split()
+        cycles = float(ref["cycles"])
+        assert abs(float(f) - cycles) <= 5e-5 + (half_unit_rel(ref["cycles"]) + 2.0**-24) * cycles, k
+        if k in (5, 6):
+            printed = f"{float(gm):.3e}"
+            assert float(gm) == pytest.approx(float(ref["gen_mass"]) * gm_unit,
+                                              rel=half_unit_rel(printed) + half_unit_rel(ref["gen_mass"])), k
+    ffrf = _ffrf_lines(out)
+    assert sorted(ffrf) == list(range(1, 11))
+    assert "no translational modal mass" in ffrf[5]
+    f6 = float(ffrf[6].split()[2])
+    assert abs(f6 - float(f06[5]["cycles"])) <= 1e-4 + half_unit_rel(f06[5]["cycles"]) * f6
+    f_max = max(float(r["cycles"]) for r in f06)
+    for k, line in ffrf.items():
+        if k != 5:
+            assert 0.0 < float(line.split()[2]) < 2.0 * f_max, line
+    assert "as an appendage: cantilevered at grid 1" in out
+    # the saved SI mode set prints the same table
+    assert main(["modes", str(tmp_path / "beam.h5")]) == 0
+    assert capsys.readouterr().out == out.split("saved:")[0]
+
+    satk = DATA / "satk_bar"
+    assert main(["modes", str(satk / "pn_mwe_s-solution_1.dat"), str(satk / "pn_mwe_s-solution_1.op2")]) == 0
+    out = capsys.readouterr().out
+    assert "(mm-kg-s)" in out
+    efmfacs = satk_matrices()["EFMFACS"]  # rows T1, T2, T3, R2, R3 (the DOF with rigid-body mass); columns modes
+    for k, line in _mode_lines(out).items():
+        fractions = [float(x) / 100 for x in line.split("|")[1].split()]
+        ours = np.array(fractions)[[0, 1, 2, 4, 5]]
+        np.testing.assert_allclose(ours, efmfacs[:, k - 1], rtol=0, atol=5e-4 + 1e-4)
     assert main(["modes", "nothing.h5"]) == 2
+
+
+@needs_data
+def test_modes_command_options(tmp_path, capsys):
+    """--bar-rotary-inertia reaches the importer: with it, the saved mode set's effective masses are NASTRAN's
+    MEFMASS of satk_bar (Simcenter 2022.1 lumps the CBAR bending rotary inertia) to 1e-6 of each row's largest
+    entry (the float32 OP2 shapes; as test_satk_effective_masses_against_nastran_tables), without it they are
+    4.9e-5 off. The interface-grid error names the command-line flag; a --units that contradicts the deck's
+    PARAM,UNITSYS is an error (exit 2)."""
+    from ggncs_mb.cli import main
+    from ggncs_mb.flexible import nastran as nas
+    from tests.test_nastran import satk_matrices, satk_table_in_nastran_units
+
+    satk = DATA / "satk_bar"
+    files = [str(satk / "pn_mwe_s-solution_1.dat"), str(satk / "pn_mwe_s-solution_1.op2")]
+    meff = satk_matrices()["MEFMASS"]
+    errors = {}
+    for flag in ([], ["--bar-rotary-inertia"]):
+        path = tmp_path / f"satk{len(flag)}.h5"
+        assert main(["modes", *files, *flag, "--save", str(path)]) == 0
+        ours = satk_table_in_nastran_units(ModeSet.load(path))["MEFMASS"]
+        scale = np.abs(meff).max(axis=1, keepdims=True)
+        keep = scale[:, 0] > 0
+        errors[bool(flag)] = float(np.max(np.abs(ours - meff)[keep] / scale[keep]))
+    assert errors[True] < 1e-6 < 1e-5 < errors[False]
+    assert "bending rotary inertia" in ModeSet.load(tmp_path / "satk1.h5").extra["mass_lumping"]
+    capsys.readouterr()
+    plate = DATA / "plate_py"
+    assert main(["modes", str(plate / "plate_py.dat"), str(plate / "plate_py.op2"), "--units", "in-lbf-s"]) == 2
+    assert "name the interface grid (--interface-grid on the command line" in capsys.readouterr().err
+    assert main(["modes", *files, "--units", "m-kg-s"]) == 2
+    assert "PARAM,UNITSYS,MN-MM means mm-kg-s" in capsys.readouterr().err
+    # a free-free set is shown, with the reason it cannot be an appendage
+    assert main(["modes", str(plate / "plate_py.dat"), str(plate / "plate_py.op2"), "--units", "in-lbf-s",
+                 "--interface-grid", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "as an appendage: refused: a free-free mode set (boundary 'free': 6 rigid-body" in out
+    assert out.count("rigid-body mode ") >= 6  # the FFRF table says so in words for modes 1-6
+    assert nas.unit_system("in-lbf-s").name == "in-lbf-s"
 
 
 def test_dropped_rotational_terms_are_reported(tmp_path):
@@ -146,26 +255,187 @@ def test_dropped_rotational_terms_are_reported(tmp_path):
     assert d.generalized_mass_share[0] == pytest.approx(mu_r / (mu_t + mu_r), rel=1e-12)
 
 
-def test_an_appendage_straight_from_nastran_results(tmp_path):
-    # The shared satk bar (NASTRAN SOL 103, mm-kg-s) as a flexible appendage: it builds and its modes
-    # are NASTRAN's (the importer's own tests compare them with the F06 and OP2 tables).
-    from pathlib import Path
+def satk_appendage(**changes):
+    """The shared satk bar (NASTRAN SOL 103, PARAM,UNITSYS,MN-MM) as a flexible appendage, units from the deck."""
+    data = DATA / "satk_bar"
+    return {"name": "bar", "type": "flexible", "nastran_bdf": str(data / "pn_mwe_s-solution_1.dat"),
+            "nastran_op2": str(data / "pn_mwe_s-solution_1.op2"), "mode_count": 3, **changes}
 
-    data = Path(__file__).resolve().parents[2] / "shared" / "nastran" / "satk_bar"
-    if not data.is_dir():
-        pytest.skip("shared/nastran not beside the checkout")
-    appendage = {"name": "bar", "type": "flexible", "nastran_bdf": str(data / "pn_mwe_s-solution_1.dat"),
-                 "nastran_op2": str(data / "pn_mwe_s-solution_1.op2"), "nastran_units": "mm-kg-s", "mode_count": 3}
+
+@needs_data
+def test_an_appendage_straight_from_nastran_results(tmp_path):
+    """The satk bar (5 CBAR, 5 kg tip CONM2, clamped at grid 1) as an appendage of a 100 kg hub, its units taken
+    from the deck's PARAM,UNITSYS (no nastran_units), against NASTRAN's own numbers in the OP2:
+
+    - the built appendage's frequencies and generalized masses are NASTRAN's LAMA (read here with pyNastran;
+      NORM=MASS: 1.0 kg mm^2 = 1e-6 kg m^2): float32, 4 roundings;
+    - the spacecraft's centre of mass and inertia at t = 0 (undeformed), as exudyn's system outputs give them,
+      are the hub's plus NASTRAN's rigid-body mass matrix RBMASSS of the bar about grid 1 (mass of the grids
+      that move, first moment m x_c, inertia about the interface; kg, kg mm, kg mm^2), with the clamped
+      grid's own mass (half the first CBAR, at the interface: pyNastran's mass_properties minus RBMASSS's
+      mass) added at the joint. Combined by hand with the parallel-axis theorem. Tolerance: NASTRAN's lumped
+      CBAR mass also carries the bending rotary inertia rho I L = 1.92e-6 kg m^2 (test_satk_effective_masses_
+      against_nastran_tables) that the scenario's default lumping leaves out: 2e-6 kg m^2 absolute on the
+      inertia; the centre of mass does not depend on it (float64 sums: 1e-12 m).
+    """
+    from pyNastran.bdf.mesh_utils.mass_properties import mass_properties
+    from pyNastran.op2.op2 import read_op2
+
+    from ggncs_mb.flexible.nastran import read_bdf_model
+    from tests.test_nastran import satk_matrices
+
+    hub_mass, hub_inertia, joint = 100.0, np.array([2.0, 3.0, 4.0]), np.array([0.5, 0.2, -0.1])
     scenario = make_scenario(
         environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
-        vehicles={"v": {"body": {"mass_kg": 100.0, "inertia_kg_m2": [10.0, 10.0, 10.0]}, "appendages": [appendage]}},
+        vehicles={"v": {"body": {"mass_kg": hub_mass, "inertia_kg_m2": hub_inertia.tolist()},
+                        "appendages": [satk_appendage(joint={"position_G_m": joint.tolist()})]}},
         spacecraft=[{"name": "sat", "vehicle": "v",
                      "orbit": {"type": "cartesian", "position_km": [7000.0, 0, 0], "velocity_km_s": [0, 0, 0]},
                      "loads": [{"type": "step_torque", "torque_G_N_m": [0.0, 0.0, 0.1], "start_s": 0.1}]}],
         simulation={"duration_s": 0.5, "output_step_s": 0.01})
     built, rec = run_in_memory(scenario)
-    assert built.spacecraft[0].flexible_appendages[0].modeset.n_modes == 3
+    modeset = built.spacecraft[0].flexible_appendages[0].modeset
+    assert modeset.extra["nastran_units"] == "mm-kg-s"
+    op2 = read_op2(str(DATA / "satk_bar" / "pn_mwe_s-solution_1.op2"), debug=None, build_dataframe=False)
+    lama = next(iter(op2.eigenvalues.values()))
+    np.testing.assert_allclose(modeset.frequencies_hz, np.asarray(lama.cycles)[:3], rtol=4 * 2.0**-24)
+    np.testing.assert_allclose(modeset.generalized_masses, np.asarray(lama.generalized_mass)[:3] * 1e-6,
+                               rtol=4 * 2.0**-24)
     assert rec["sat/modal_bar"].shape == (51, 3)
+
+    rb = satk_matrices()["RBMASSS"]  # kg, kg mm, kg mm^2 about grid 1 (basic origin), basic = A = G axes
+    m_moving = rb[0, 0]
+    # first moment from the translation-rotation coupling of D^T M D (u = t + theta x r): M[1, 5] = sum m x,
+    # M[0, 5] = -sum m y, M[0, 4] = sum m z
+    first_A = np.array([rb[1, 5], -rb[0, 5], rb[0, 4]]) * 1e-3  # kg m
+    inertia_A = rb[3:, 3:] * 1e-6  # kg m^2 about the interface
+    model = read_bdf_model(DATA / "satk_bar" / "pn_mwe_s-solution_1.dat")
+    m_total = float(mass_properties(model)[0])  # kg (mm-kg-s)
+    m_clamped = m_total - m_moving
+    assert 0.0 < m_clamped < 0.01 * m_total
+    mass = hub_mass + m_total
+    com_G = (m_total * joint + first_A) / mass  # the hub's centre of mass is the G origin
+    np.testing.assert_allclose(rec["sat/system_com_G"][0], com_G, rtol=0, atol=1e-12)
+
+    def shift(m, r):  # parallel axis: inertia of a point mass m at r
+        return m * (float(r @ r) * np.eye(3) - np.outer(r, r))
+
+    # the bar about the system centre of mass: its inertia about the interface moved to the joint, then to com
+    d = joint - com_G
+    c_A = first_A / m_moving
+    bar = inertia_A - shift(m_moving, c_A) + shift(m_moving, d + c_A)
+    clamped = shift(m_clamped, d)
+    inertia = np.diag(hub_inertia) + shift(hub_mass, -com_G) + bar + clamped
+    ours = rec["sat/system_inertia_G"][0]
+    reference = inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    np.testing.assert_allclose(ours, reference, rtol=0, atol=2e-6)
+    # the bar's part is resolved: its inertia about the system centre of mass is ~1e-2 kg m^2
+    assert np.abs(bar).max() > 1e3 * 2e-6
+
+
+@needs_data
+def test_nastran_units_must_agree_with_the_deck(tmp_path, capsys):
+    """A scenario's nastran_units that contradicts the deck's PARAM,UNITSYS is an error at check (exit 2),
+    naming the file and the PARAM (satk_bar says MN-MM, i.e. mm-kg-s)."""
+    from ggncs_mb.cli import main
+
+    path = write_toml(tmp_path, [satk_appendage(nastran_units="m-kg-s")])
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "pn_mwe_s-solution_1.dat: PARAM,UNITSYS,MN-MM means mm-kg-s, but units='m-kg-s'" in err
+    assert "Traceback" not in err
+
+
+def write_toml(tmp_path, appendages, name="case.toml"):
+    """A scenario file with these appendages on a 100 kg hub (for the command line)."""
+    import tomli_w
+
+    from tests.helpers import scenario_dict
+
+    data = scenario_dict(environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
+                         vehicles={"v": {"body": {"mass_kg": 100.0, "inertia_kg_m2": [10.0, 10.0, 10.0]},
+                                         "appendages": appendages}},
+                         spacecraft=[{"name": "sat", "vehicle": "v",
+                                      "orbit": {"type": "cartesian", "position_km": [7000.0, 0, 0],
+                                                "velocity_km_s": [0, 0, 0]}}],
+                         simulation={"duration_s": 0.1, "output_step_s": 0.01})
+    path = tmp_path / name
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+@needs_data
+def test_free_free_and_craig_bampton_appendages_are_refused(tmp_path, capsys):
+    """Item 3 of issue 10, at the command line (exit 2, the file named, nothing written by run):
+    - plate_py, a free-free plate (README; six rigid-body modes, checked to be rigid motions in
+      test_nastran.py::test_free_free_sets_are_refused_as_appendages), as an appendage: it used to build and
+      float relative to the hub; also with its rigid-body modes left out by modes_band_hz;
+    - a mode-set file that says 'cantilevered' but holds plate_py's modes (boundary checked at load);
+    - se_test_n11.op4, Craig-Bampton matrices (66 boundary DOF, 39 modes), named as modes_file or nastran_op2:
+      refused with the reason (no grids to build the body from)."""
+    import dataclasses
+
+    from ggncs_mb.cli import main
+    from ggncs_mb.flexible.nastran import read_nastran_modes
+
+    plate = DATA / "plate_py"
+    free = {"name": "plate", "type": "flexible", "nastran_bdf": str(plate / "plate_py.dat"),
+            "nastran_op2": str(plate / "plate_py.op2"), "nastran_units": "in-lbf-s", "interface_grid": 1}
+    cases = {"free.toml": ([free], ["plate_py.dat", "a free-free mode set (boundary 'free': 6 rigid-body (~0 Hz)",
+                                    "1 (0 Hz), 2 (0 Hz)"]),
+             "band.toml": ([{**free, "modes_band_hz": [1.0, 1e6]}], ["a free-free mode set",
+                                                                       "6 rigid-body (~0 Hz) mode(s)"])}
+    relabelled = dataclasses.replace(read_nastran_modes(plate / "plate_py.dat", plate / "plate_py.op2", "in-lbf-s",
+                                                        interface_grid=1), boundary="cantilevered")
+    h5 = relabelled.save(tmp_path / "plate_cantilevered.h5")
+    cases["relabelled.toml"] = ([{"name": "plate", "type": "flexible", "modes_file": str(h5)}],
+                                [f"{h5}: boundary 'cantilevered' but the mode set has 6 rigid-body"])
+    op4 = DATA / "se_test_n11_cb" / "incl" / "se" / "se_test_n11.op4"
+    reason = f"{op4}: a Craig-Bampton OP4 (KAA, MAA: 66 boundary DOF of 11 grid(s) and 39 fixed-interface modes"
+    cases["op4.toml"] = ([{"name": "se", "type": "flexible", "modes_file": str(op4)}], [reason])
+    cases["op4_op2.toml"] = ([{"name": "se", "type": "flexible", "nastran_bdf": str(plate / "plate_py.dat"),
+                               "nastran_op2": str(op4), "nastran_units": "m-kg-s"}], [reason])
+    for name, (appendages, expected) in cases.items():
+        path = write_toml(tmp_path, appendages, name)
+        assert main(["check", str(path)]) == 2, name
+        err = capsys.readouterr().err
+        for text in expected:
+            assert text in err, (name, text, err)
+        assert "Traceback" not in err
+        out = tmp_path / f"out_{name}"
+        assert main(["run", str(path), "-o", str(out)]) == 2, name
+        assert not out.exists()
+        capsys.readouterr()
+
+
+def test_ffrf_table_with_a_mode_without_translational_mass():
+    """A mode that rotates the grids only (a beam's torsion mode) has no mass in the translational FFRF body: the
+    table says so in words (NaN in dropped_terms) instead of solving a singular eigenproblem, and the other
+    mode keeps its Rayleigh value sqrt(mu / mu_translational) (by hand, as in the test above); a rigid-body
+    (0 Hz) mode is named as such."""
+    from ggncs_mb.flexible.ffrf_checks import dropped_terms, format_dropped_terms
+
+    n = 5
+    shapes = np.zeros((2, n, 6))
+    shapes[0, :, 0] = np.linspace(0, 1, n)  # bending: translation and rotation
+    shapes[0, :, 5] = 0.3
+    shapes[1, 1:, 4] = np.linspace(0, 1, n)[1:]  # torsion about y: rotations only
+    masses = np.full(n, 2.0)
+    inertias = np.tile(np.eye(3) * 0.5, (n, 1, 1))
+    mu_t = float(np.sum(masses * shapes[0, :, 0] ** 2))
+    mu_r = float(np.sum(0.5 * 0.3**2 * np.ones(n)))
+    mu_torsion = float(np.sum(0.5 * shapes[1, :, 4] ** 2))
+    positions = np.arange(n)[:, None] * np.array([0.0, 1.0, 0.0])
+    ms = ModeSet(np.arange(1, n + 1), positions, masses, inertias, shapes, np.array([1.0, 3.0]),
+                 np.array([mu_t + mu_r, mu_torsion]), np.zeros(2), 1)
+    d = dropped_terms(ms)
+    assert d.ffrf_frequencies_hz[0] == pytest.approx(np.sqrt((mu_t + mu_r) / mu_t), rel=1e-12)
+    assert np.isnan(d.ffrf_frequencies_hz[1]) and d.generalized_mass_share[1] == 1.0
+    text = format_dropped_terms(ms)
+    assert "no translational modal mass" in text.splitlines()[-1] and "nan" not in text.lower()
+    rigid = ModeSet(ms.grid_ids, positions, masses, inertias, shapes[:1], np.array([0.0]), np.array([mu_t + mu_r]),
+                    np.zeros(1), 1, "free")
+    assert "rigid-body mode" in format_dropped_terms(rigid).splitlines()[-1]
 
 
 def test_system_mass_properties_follow_the_deformation(tmp_path):

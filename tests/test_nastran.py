@@ -867,3 +867,137 @@ def test_command_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert "1044.7596" in capsys.readouterr().out
     assert nas.main([str(PLATE_BDF), str(PLATE_OP2), "--units", "in-lbf-s"]) == 1
     assert "name the interface grid" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------------------------------------
+# unit system from PARAM,UNITSYS; boundary checks; Craig-Bampton OP4 as an appendage
+# ------------------------------------------------------------------------------------------------------------
+
+def test_units_from_param_unitsys(satk_tables: dict[str, np.ndarray], tmp_path: Path) -> None:
+    """Without ``units`` the unit system is the deck's PARAM,UNITSYS. The shared satk_bar and extse04c decks say
+    ``PARAM UNITSYS MN-MM`` (mm, kg, s, mN). The reference that the units came out right is NASTRAN's own: the
+    satk OP2's RBMASSS (kg, kg mm, kg mm^2) against the mode table's reference rigid-body mass converted back
+    with the mm-kg-s factors written out here, 1e-9 (the same sums, float64, as in
+    test_satk_effective_masses_against_nastran_tables; a wrong length unit is off by 1e3 to 1e6), and its LAMA
+    generalized masses (1.0, NORM=MASS) as 1.0 kg mm^2 = 1e-6 kg m^2 to float32 precision.
+
+    No shared deck has another UNITSYS than MN-MM, so a copy of beam_modes (Simcenter 2019.2, in-lbf-s: E 3e7 psi)
+    with ``PARAM,UNITSYS,LBF-IN`` added is written in a temporary folder: it must read as in-lbf-s (F06
+    frequencies) and refuse mm-kg-s; with an unknown UNITSYS value the units must be named."""
+    ms = nas.read_nastran_modes(SATK_BDF, SATK_OP2, bar_rotary_inertia=True)
+    assert ms.extra["nastran_units"] == "mm-kg-s"
+    ref = nas.mode_table(ms).checks.reference_mass
+    to_nastran = np.array([1.0] * 3 + [1e6] * 3)  # kg -> kg, kg m^2 -> kg mm^2
+    assert np.allclose(ref * to_nastran, np.diag(satk_tables["RBMASSS"]), rtol=1e-9, atol=0)
+    assert np.allclose(ms.generalized_masses, 1e-6, rtol=4 * FLOAT32, atol=0)
+    extse = nas.read_nastran_modes(EXTSE_BDF, EXTSE_OP2, interface_grid=1)
+    assert extse.extra["nastran_units"] == "mm-kg-s"
+
+    for name in ("beam_modes.dat", "cbar_cbeam.blk"):
+        shutil.copy(DATA / "beam_modes" / name, tmp_path / name)
+    deck = tmp_path / "beam_modes.dat"
+    text = BEAM_BDF.read_text()
+    start = text.upper().index("BEGIN BULK")
+    line_end = text.index("\n", start) + 1
+    deck.write_text(text[:line_end] + "PARAM,UNITSYS,LBF-IN\n" + text[line_end:])
+    beam = nas.read_nastran_modes(deck, BEAM_OP2)
+    assert beam.extra["nastran_units"] == "in-lbf-s"
+    rows = f06_real_eigenvalues(BEAM_F06)
+    assert beam.frequencies_hz[0] == pytest.approx(float(rows[0]["cycles"]), rel=half_unit_rel(rows[0]["cycles"])
+                                                   + FLOAT32)
+    with pytest.raises(NastranImportError, match=r"beam_modes.dat: PARAM,UNITSYS,LBF-IN means in-lbf-s, but "
+                                                 r"units='mm-kg-s' was given"):
+        nas.read_nastran_modes(deck, BEAM_OP2, "mm-kg-s")
+    deck.write_text(text[:line_end] + "PARAM,UNITSYS,KGF-CM\n" + text[line_end:])
+    with pytest.raises(NastranImportError, match=r"PARAM,UNITSYS,KGF-CM is not a unit system this importer knows"):
+        nas.read_nastran_modes(deck, BEAM_OP2)
+    with pytest.warns(UserWarning, match="KGF-CM is unknown here"):
+        nas.read_nastran_modes(deck, BEAM_OP2, "in-lbf-s")
+    # a deck without PARAM,UNITSYS and no units: the error names the ways to give them
+    with pytest.raises(NastranImportError, match=r"plate_py.dat: the deck has no PARAM,UNITSYS.*--units on the "
+                                                 r"command line, nastran_units in a scenario"):
+        nas.read_nastran_modes(PLATE_BDF, PLATE_OP2, interface_grid=1)
+
+
+def rigid_motion_share(ms: ModeSet) -> np.ndarray:
+    """Per mode, the share of its kinetic energy (mass-weighted norm) that rigid motions about the interface
+    carry: the M-orthogonal projection onto the six rigid-body vectors, written out here (u = t + theta x r)."""
+    n = ms.n_grids
+    D = np.zeros((6 * n, 6))
+    M = np.zeros((6 * n, 6 * n))
+    for k, (r, m, J) in enumerate(zip(ms.positions_A, ms.grid_masses, ms.grid_inertias, strict=True)):
+        S = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        D[6 * k:6 * k + 6] = np.block([[np.eye(3), -S], [np.zeros((3, 3)), np.eye(3)]])
+        M[6 * k:6 * k + 3, 6 * k:6 * k + 3] = m * np.eye(3)
+        M[6 * k + 3:6 * k + 6, 6 * k + 3:6 * k + 6] = J
+    Phi = ms.shapes.reshape(ms.n_modes, 6 * n).T
+    L = D.T @ M @ Phi
+    return np.einsum("ji,jk,ki->i", L, np.linalg.pinv(D.T @ M @ D), L) / np.einsum("ji,jk,ki->i", Phi, M, Phi)
+
+
+def test_free_free_sets_are_refused_as_appendages(modesets: dict[str, ModeSet]) -> None:
+    """plate_py and extse04c are free-free (README: 'free-free' plates): a free body has six rigid-body DOF, so
+    NASTRAN finds six ~0 Hz modes. The refusal names exactly those six: checked independently here, their shapes
+    are rigid motions (rigid_motion_share 1 to the float32 orthogonality of the OP2, 1e-5) and the next mode is
+    elastic (share < 0.5). Keeping only the elastic modes does not help: the interface grid still moves."""
+    for key in ("plate_py", "extse04c"):
+        ms = modesets[key]
+        share = rigid_motion_share(ms)
+        assert np.allclose(share[:6], 1.0, atol=1e-5) and share[6] < 0.5, key
+        assert ms.rigid_body_modes() == [0, 1, 2, 3, 4, 5], key
+        assert ms.boundary_problem() is None  # 'free' is what the data are
+        problem = ms.appendage_problem()
+        assert problem is not None and problem.startswith("a free-free mode set (boundary 'free': 6 rigid-body")
+        assert "1 (0 Hz)" in problem and "expected the modes of the appendage clamped at its interface grid" in problem
+        elastic = ms.select(band_hz=(1.0, 1e9))
+        assert elastic.rigid_body_modes() == []
+        assert "interface grid moves in the elastic modes" in elastic.appendage_problem()
+    for key in ("beam_modes_m1", "satk_bar", "solid_shell_bar"):  # clamped in NASTRAN: accepted
+        assert modesets[key].appendage_problem() is None, key
+        assert rigid_motion_share(modesets[key]).max() < 1 - 1e-5, key
+
+
+def test_boundary_is_checked_at_load(modesets: dict[str, ModeSet], tmp_path: Path) -> None:
+    """A mode-set file whose 'boundary' contradicts its data fails at ModeSet.load, naming the file and what was
+    expected: plate_py relabelled 'cantilevered' (its 6 rigid-body modes and its moving interface grid), its
+    elastic modes relabelled (the interface grid moves), satk_bar relabelled 'free' (NASTRAN clamped grid 1 with
+    an SPC1 123456: it is fixed in every mode and nothing is at 0 Hz)."""
+    import dataclasses
+
+    from ggncs_mb.flexible.modeset import ModeSetError
+
+    plate = modesets["plate_py"]
+    path = dataclasses.replace(plate, boundary="cantilevered").save(tmp_path / "plate_as_cantilever.h5")
+    with pytest.raises(ModeSetError, match=rf"{re.escape(str(path))}: boundary 'cantilevered' but the mode set has 6 "
+                                           r"rigid-body \(~0 Hz\) mode\(s\): 1 \(0 Hz\).* and the interface grid 1 "
+                                           r"moves in mode\(s\) .*expected the modes of the appendage clamped"):
+        ModeSet.load(path)
+    elastic = dataclasses.replace(plate.select(band_hz=(1.0, 1e9)), boundary="cantilevered")
+    path = elastic.save(tmp_path / "plate_elastic.h5")
+    with pytest.raises(ModeSetError, match=r"plate_elastic.h5: boundary 'cantilevered' but the interface "
+                                           r"grid 1 moves in mode\(s\) 1 \(6.33e\+03 Hz\)"):
+        ModeSet.load(path)
+    path = dataclasses.replace(modesets["satk_bar"], boundary="free").save(tmp_path / "satk_as_free.h5")
+    with pytest.raises(ModeSetError, match=r"satk_as_free.h5: boundary 'free' but the interface grid 1 is fixed in "
+                                           r"every mode .*expected boundary 'cantilevered'"):
+        ModeSet.load(path)
+    for key, ms in modesets.items():  # every consistent set still loads
+        assert ModeSet.load(ms.save(tmp_path / f"{key}.h5")).boundary == ms.boundary
+
+
+def test_craig_bampton_op4_is_refused_as_an_appendage() -> None:
+    """se_test_n11.op4 holds KAA/MAA of 66 boundary DOF (11 grids, SECONCT of se_test_n11.asm) and 39 modal DOF
+    (SPOINTs), MUG1 for the 11 boundary grids only (test_op4_craig_bampton): nothing to build a grid-based
+    appendage from. The reason names the file, the sizes and what is expected instead."""
+    text = nas.craig_bampton_appendage_problem(CB_OP4, "m-kg-s")
+    assert text.startswith(f"{CB_OP4}: a Craig-Bampton OP4 (KAA, MAA: 66 boundary DOF of 11 grid(s) and 39 "
+                           "fixed-interface modes")
+    assert "MUG1 recovers 11 boundary grid(s) only" in text
+    assert "expected a mode-set file (.h5) or the SOL 103 results (BDF and OP2)" in text
+
+
+def test_command_line_units_from_the_deck(capsys: pytest.CaptureFixture[str]) -> None:
+    """The module's own command line: --units is optional for a deck with PARAM,UNITSYS (satk_bar: MN-MM)."""
+    assert nas.main([str(SATK_BDF), str(SATK_OP2)]) == 0
+    assert "(mm-kg-s)" in capsys.readouterr().out
+    assert nas.main([str(SATK_BDF), str(SATK_OP2), "--bar-rotary-inertia"]) == 0

@@ -149,12 +149,13 @@ class ModeSet:
         if self.boundary == "cantilevered":
             problems = []
             if rigid:
-                problems.append(f"has {len(rigid)} rigid-body (~0 Hz) mode(s): {self._describe_modes(rigid)}")
+                problems.append(f"the mode set has {len(rigid)} rigid-body (~0 Hz) mode(s): "
+                                f"{self._describe_modes(rigid)}")
             if moving:
-                problems.append(f"its interface grid {self.interface_grid} moves in mode(s) "
+                problems.append(f"the interface grid {self.interface_grid} moves in mode(s) "
                                 f"{self._describe_modes(moving)}")
             if problems:
-                return ("boundary 'cantilevered' but the mode set " + " and ".join(problems)
+                return ("boundary 'cantilevered' but " + " and ".join(problems)
                         + "; expected the modes of the appendage clamped at its interface grid (no mode below "
                         f"{RIGID_BODY_FREQUENCY_RATIO:g} x the highest frequency, the interface grid fixed)")
         elif not rigid and not moving and self.n_modes:
