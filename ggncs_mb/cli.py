@@ -275,6 +275,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from .flexible.nastran import NastranImportError, format_mode_table, read_nastran_modes
 
     files = [Path(f) for f in args.files]
+    if len(files) == 1 and files[0].suffix.lower() == ".op4":
+        return _craig_bampton_modes(files[0], args.units)
     try:
         if len(files) == 1 and files[0].suffix.lower() in (".h5", ".hdf5"):
             modeset = ModeSet.load(files[0])
@@ -297,6 +299,26 @@ def cmd_modes(args: argparse.Namespace) -> int:
     print(format_dropped_terms(modeset))
     if args.save:
         print(f"saved: {modeset.save(args.save)}")
+    return 0
+
+
+def _craig_bampton_modes(path: Path, units: str | None) -> int:
+    """``ggncs modes FILE.op4``: the sizes and fixed-interface frequencies of a Craig-Bampton OP4 (the
+    frequencies do not depend on the unit system), and why it cannot be an appendage."""
+    import textwrap
+
+    from .flexible.nastran import NastranImportError, craig_bampton_appendage_problem, read_op4_craig_bampton
+
+    try:
+        cb = read_op4_craig_bampton(path, units or "m-kg-s")
+    except NastranImportError as exc:
+        raise UserError(str(exc)) from None
+    print(f"{path.name}: Craig-Bampton matrices, {cb.n_boundary} boundary DOF ({cb.n_boundary // 6} grids), "
+          f"{cb.n_modal} fixed-interface modes")
+    for k, f in enumerate(cb.frequencies_hz, start=1):
+        print(f"  {k:4d} {f:12.4f} Hz")
+    print(textwrap.fill(f"as an appendage: refused: {craig_bampton_appendage_problem(path, units or 'm-kg-s')}",
+                        118, subsequent_indent="  "))
     return 0
 
 
@@ -360,7 +382,8 @@ def parser() -> argparse.ArgumentParser:
                            description="Print frequencies, generalized masses, effective mass fractions about the "
                                        "interface, and the checks (mass orthogonality, total mass, effective mass "
                                        "sums) of a mode-set file or of NASTRAN normal-modes results.")
-    modes.add_argument("files", nargs="+", metavar="FILE", help="a .h5 mode set, or a .bdf/.dat and its .op2")
+    modes.add_argument("files", nargs="+", metavar="FILE", help="a .h5 mode set, a .bdf/.dat and its .op2, or a "
+                                                                 "Craig-Bampton .op4")
     modes.add_argument("--units", help="NASTRAN unit system: m-kg-s, mm-kg-s, mm-t-s, in-lbf-s, ft-slug-s "
                                        "(default: the deck's PARAM,UNITSYS; both and different is an error)")
     modes.add_argument("--interface-grid", type=int, help="grid where the appendage attaches (default: the one "

@@ -202,9 +202,10 @@ def test_modes_command_options(tmp_path, capsys):
     MEFMASS of satk_bar (Simcenter 2022.1 lumps the CBAR bending rotary inertia) to 1e-6 of each row's largest
     entry (the float32 OP2 shapes; as test_satk_effective_masses_against_nastran_tables), without it they are
     4.9e-5 off. The interface-grid error names the command-line flag; a --units that contradicts the deck's
-    PARAM,UNITSYS is an error (exit 2)."""
+    PARAM,UNITSYS is an error (exit 2). A Craig-Bampton OP4 prints its fixed-interface frequencies, against
+    sqrt(K_ii / M_ii) / 2 pi of the modal partition of NASTRAN's own KAA, MAA (diagonal to the OP4's rounding,
+    see test_nastran.py::test_op4_craig_bampton: 1e-6) within half a unit of the 4 printed decimals."""
     from ggncs_mb.cli import main
-    from ggncs_mb.flexible import nastran as nas
     from tests.test_nastran import satk_matrices, satk_table_in_nastran_units
 
     satk = DATA / "satk_bar"
@@ -232,7 +233,21 @@ def test_modes_command_options(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "as an appendage: refused: a free-free mode set (boundary 'free': 6 rigid-body" in out
     assert out.count("rigid-body mode ") >= 6  # the FFRF table says so in words for modes 1-6
-    assert nas.unit_system("in-lbf-s").name == "in-lbf-s"
+    # a Craig-Bampton OP4: its fixed-interface frequencies, sqrt(K_qq / M_qq) / 2 pi of NASTRAN's KAA and MAA
+    # read here with pyNastran directly (M_qq = 1: the OP4 is mass-normalised; 7 printed digits), and the reason
+    from pyNastran.op4.op4 import read_op4
+
+    op4 = DATA / "se_test_n11_cb" / "incl" / "se" / "se_test_n11.op4"
+    mats = read_op4(str(op4), debug=False)
+    K, M = (np.asarray(mats[k].data.toarray() if hasattr(mats[k].data, "toarray") else mats[k].data, dtype=float)
+            for k in ("KAA", "MAA"))
+    f_ref = np.sort(np.sqrt(np.diag(K)[66:] / np.diag(M)[66:])) / (2 * np.pi)
+    assert main(["modes", str(op4)]) == 0
+    out = capsys.readouterr().out
+    printed = [float(m.group(1)) for m in re.finditer(r"^\s+\d+\s+(\d+\.\d{4}) Hz$", out, re.M)]
+    np.testing.assert_allclose(printed, f_ref, rtol=1e-6, atol=5e-5)
+    assert "66 boundary DOF (11 grids), 39 fixed-interface modes" in out
+    assert "as an appendage: refused:" in out and "cannot be a flexible" in out
 
 
 def test_dropped_rotational_terms_are_reported(tmp_path):

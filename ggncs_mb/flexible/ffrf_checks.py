@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import eigh
 
-from .modeset import ModeSet
+from .modeset import RIGID_BODY_FREQUENCY_RATIO, ModeSet
 
 # Below this share of a mode's generalized mass in the grid translations, the translational FFRF body would
 # put that mode more than 1000 times above its frequency (f_FFRF / f = share^-1/2 for an uncoupled mode):
@@ -77,7 +77,7 @@ def format_dropped_terms(modeset: ModeSet) -> str:
         if not np.isfinite(g):
             what = "  no translational modal mass: the translational FFRF body cannot carry this mode"
             lines.append(f"  {k + 1:4d} {f:9.4f} {what} {100 * s:8.3f} %")
-        elif f <= 1e-4 * f_max or f == 0.0:
+        elif f <= RIGID_BODY_FREQUENCY_RATIO * f_max or f == 0.0:
             lines.append(f"  {k + 1:4d} {f:9.4f} {g:12.4f}  rigid-body mode {100 * s:10.3f} %")
         else:
             lines.append(f"  {k + 1:4d} {f:9.4f} {g:12.4f} {100 * (g - f) / f:+8.3f} % {100 * s:10.3f} %")

@@ -99,7 +99,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ggncs_mb.flexible.modeset import ModeSet, ModeSetError
+from ggncs_mb.flexible.modeset import RIGID_BODY_FREQUENCY_RATIO, ModeSet, ModeSetError
 
 FloatArray = NDArray[np.float64]
 
@@ -1039,7 +1039,7 @@ def mode_table(modeset: ModeSet) -> ModeTable:
     cum = np.cumsum(frac, axis=0)
     fmax = float(np.max(ms.frequencies_hz)) if ms.n_modes else 0.0
     rows = [ModeRow(i + 1, float(ms.frequencies_hz[i]), float(gm[i]), Lp[i], meff[i], frac[i], cum[i],
-                    bool(ms.frequencies_hz[i] <= 1e-4 * fmax)) for i in range(ms.n_modes)]
+                    bool(ms.frequencies_hz[i] <= RIGID_BODY_FREQUENCY_RATIO * fmax)) for i in range(ms.n_modes)]
     G = _modal_mass(shapes, masses, inertias) if ms.n_modes else np.zeros((0, 0))
     bdf_mass = float(ms.extra["bdf_mass_kg"]) if "bdf_mass_kg" in ms.extra else None
     checks = ModeChecks(_orthogonality_error(G), ms.total_mass, bdf_mass, ref, meff.sum(axis=0),
