@@ -31,7 +31,7 @@ MIN_TRANSLATIONAL_SHARE = 1e-6
 class DroppedTerms:
     rotational_inertia_share: float  # of the trace of the appendage's inertia about the interface
     generalized_mass_share: np.ndarray  # (n_modes,) of each mode's generalized mass carried by rotations
-    ffrf_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as the FFRF body has them
+    ffrf_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as the FFRF body has them; NaN: no translational mass
 
 
 def dropped_terms(modeset: ModeSet) -> DroppedTerms:
