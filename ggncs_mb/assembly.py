@@ -247,7 +247,7 @@ def build(scenario: Scenario) -> BuiltSystem:
         if _has_avionics(vehicle, instance):
             mass, inertia_B = nominal_mass_properties(mbs, sc)
             sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.com_G, planet.gm,
-                                        onboard_sun(epoch, planet))
+                                        onboard_sun(epoch, planet), gravity)
     return BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
                        ephemeris, probe, keep_alive)
 

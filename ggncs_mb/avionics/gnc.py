@@ -266,6 +266,12 @@ class LibraryGnc:
     _field_B: FloatArray | None = None
     _specific_force_B: FloatArray | None = None
 
+    def __post_init__(self) -> None:
+        if isinstance(self.orbit_navigation, FilteredOrbitNavigation):
+            self.telemetry_channels.append(TelemetryChannel(
+                "gnc_orbit_covariance", 36, "m^2, m^2/s, m^2/s^2",
+                "covariance of the orbit filter's error in [r_I, v_I], row by row (NaN before the first fix)"))
+
     def _wheel_state(self, measurements: Mapping[str, list[Measurement]]) -> tuple[dict[str, float], FloatArray]:
         speeds: dict[str, float] = {}
         momentum = np.zeros(3)
@@ -356,7 +362,15 @@ class LibraryGnc:
             "gnc_dipole_command_B": cmd.dipole_B if cmd.dipole_B is not None else nan3,
             "gnc_position_I_estimated": orbit.r_I if orbit is not None and orbit.r_I is not None else nan3,
             "gnc_velocity_I_estimated": orbit.v_I if orbit is not None and orbit.v_I is not None else nan3,
-        }
+        } | self._orbit_covariance()
+
+    def _orbit_covariance(self) -> dict[str, FloatArray]:
+        orbit = self.orbit_navigation
+        if not isinstance(orbit, FilteredOrbitNavigation):
+            return {}
+        if orbit.filter is None:
+            return {"gnc_orbit_covariance": np.full(36, np.nan)}
+        return {"gnc_orbit_covariance": orbit.filter.covariance.ravel()}
 
 
 def _rotate_by_rate(q_IB: FloatArray, omega_B: FloatArray, dt: float) -> FloatArray:

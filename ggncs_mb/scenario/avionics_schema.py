@@ -178,7 +178,14 @@ class AttitudeFilterSection(Section):
 class OrbitFilterSection(Section):
     """Tuning of the position/velocity EKF."""
 
-    unmodelled_acceleration_psd: float = Field(1e-10, ge=0.0, description="(m/s^2)^2/Hz")
+    # Default 1e-6 m^2/s^3: the filter models the point mass and J2; what it leaves out is mostly the
+    # rest of the central field, 9e-5 m/s^2 rms per axis at 7000 km for the Earth (GGM03S beyond J2,
+    # evaluated from the shipped coefficients), correlated over ~2 min along the orbit: q ~ sigma^2 tau
+    # = 1e-6. Measured (tests/test_orbit_filter_in_the_loop.py): against a degree-20 GGM03S truth the
+    # averaged NEES is inside its 99 % chi-square interval; at 1e-8 it was ~750, at 1e-10 (the old
+    # default) ~3e7. Raise it for drag or thrust the accelerometer does not measure.
+    unmodelled_acceleration_psd: float = Field(
+        1e-6, ge=0.0, description="(m/s^2)^2/Hz: white acceleration the filter does not model (see the comment)")
     initial_position_sigma_m: float = Field(100.0, gt=0.0)
     initial_velocity_sigma_m_s: float = Field(1.0, gt=0.0)
 

@@ -41,6 +41,7 @@ from ..avionics.mission import Event, MissionManager
 from ..avionics.navigation import AttitudeFilter, OrbitFilter
 from ..avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
 from ..avionics.streams import block_stream
+from ..environment.gravity import ZonalGravity
 from ..frames.quaternion import matrix_to_quat, quat_from_axis_angle, quat_multiply
 from .avionics_schema import ARCSEC, DEG_PER_HOUR, CommandErrors, GncSection
 from .schema import Scenario, SpacecraftInstance, VehicleDefinition
@@ -181,7 +182,9 @@ def load_user_class(spec: str, base_dir: Path | None) -> type:
 
 
 def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, base_dir: Path | None,
-             sun_position_I: Any) -> Any:
+             sun_position_I: Any, gravity: Any = None) -> Any:
+    """The GNC of a spacecraft; ``gravity`` is the environment's central-gravity block (None: no
+    gravity), of which the orbit filter models the point mass and J2."""
     if gnc.custom_class is not None:
         cls = load_user_class(gnc.custom_class, base_dir)
         try:
@@ -203,7 +206,8 @@ def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, bas
         orbit = IdealOrbitNavigation(nav.gps, config.mu)
     elif nav.orbit == "filter":
         accelerometer = sensors.get(nav.accelerometer) if nav.accelerometer else None
-        orbit = FilteredOrbitNavigation(nav.gps, _orbit_filter_factory(nav, sensors[nav.gps], accelerometer, config))
+        orbit = FilteredOrbitNavigation(nav.gps, _orbit_filter_factory(nav, sensors[nav.gps], accelerometer, config,
+                                                                       gravity))
     control = gnc.control
     if control.natural_frequency_hz is not None:
         kp, kd = gains_from_bandwidth(config.inertia_B, control.natural_frequency_hz, control.damping_ratio)
@@ -246,13 +250,22 @@ def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
     return make
 
 
-def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncConfig) -> Any:
+def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncConfig, gravity: Any) -> Any:
+    """The orbit EKF's maker. Its gravity is the environment's central field to degree 2: the point
+    mass and, when the environment's field is zonal or a harmonic expansion, its J2 about the same
+    pole (J3 and up, the tesseral terms and every other perturbation are left to the
+    unmodelled-acceleration noise)."""
     settings = nav.orbit_filter
     vrw = accelerometer.velocity_random_walk_m_s_rt_s if accelerometer is not None else 0.0
+    j2 = radius = 0.0
+    pole_I = (0.0, 0.0, 1.0)
+    if isinstance(gravity, ZonalGravity):
+        j2, radius, pole_I = float(gravity.zonal_j.get(2, 0.0)), gravity.radius, gravity.pole_I
 
     def make(r_I: np.ndarray, v_I: np.ndarray, t: float) -> Any:
         return OrbitFilter(r_I, v_I, sigma_r=settings.initial_position_sigma_m,
-                           sigma_v=settings.initial_velocity_sigma_m_s, mu=config.mu, accel_vrw=vrw,
+                           sigma_v=settings.initial_velocity_sigma_m_s, mu=config.mu, j2=j2, radius=radius,
+                           pole_I=pole_I, accel_vrw=vrw,
                            unmodelled_psd=settings.unmodelled_acceleration_psd,
                            gps_sigma_r=max(gps.position_noise_m, 1e-3), gps_sigma_v=max(gps.velocity_noise_m_s, 1e-6),
                            t0=t)
@@ -261,8 +274,12 @@ def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncCon
 
 
 def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: VehicleDefinition, mass: float,
-                  inertia_B: np.ndarray, com_G: np.ndarray, mu: float, sun_position_I: Any) -> AvionicsLoop | None:
-    """The avionics loop of one spacecraft, or None when it has no sensors, actuators or GNC."""
+                  inertia_B: np.ndarray, com_G: np.ndarray, mu: float, sun_position_I: Any,
+                  gravity: Any = None) -> AvionicsLoop | None:
+    """The avionics loop of one spacecraft, or None when it has no sensors, actuators or GNC.
+
+    ``gravity``: the environment's central-gravity block, whose point mass and J2 the orbit filter
+    models (see :func:`_orbit_filter_factory`)."""
     if not vehicle.sensors and not vehicle.actuators and instance.gnc is None:
         return None
     seed = scenario.simulation.seed
@@ -278,5 +295,5 @@ def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: Veh
         config = GncConfig(period, mass, inertia_B, mu, {s.name: s.type for s in vehicle.sensors},
                            {s.name: s.rate_hz for s in vehicle.sensors}, assemblies,
                            {a.name: a.type for a in vehicle.actuators}, dict(instance.gnc.parameters))
-        gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I)
+        gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I, gravity)
     return AvionicsLoop(sensors, gnc, period, delay, actuators)
