@@ -5,6 +5,8 @@ UTC instant (numpy datetime64), returning density (kg/m^3), temperature (K) and 
 (m/s, from the perfect-gas relation with the model's or the planet's gas constants).
 
 - :class:`ExponentialAtmosphere`: rho0 exp(-(h - h0)/H), per planet or from the scenario.
+- :class:`PiecewiseExponentialAtmosphere`: the Earth's default exponential model, Vallado's table of
+  bands from 0 to 1000 km (and above), with the US76 temperature.
 - :class:`NRLMSIS`: NRLMSIS 2.0/2.1 through ``pymsis`` with F10.7, its 81-day mean and Ap given
   (so nothing is read from a space-weather file or downloaded).
 - :class:`TabulatedAtmosphere`: a column read from a file (the Mars-GRAM and Earth-GRAM nominal
@@ -35,7 +37,11 @@ UNIVERSAL_GAS = 8.314462618  # J/(mol K)
 
 # Perfect-gas constants for the speed of sound where a model gives no composition.
 EARTH_AIR = (287.05287, 1.4)  # J/(kg K), cp/cv (US76 sea level)
-MARS_CO2 = (188.92, 1.29)
+# Mars: the mean molecular weight of its atmosphere, 43.34 g/mol (95 % CO2, 2.6 % N2, 1.9 % Ar; NASA
+# Mars Fact Sheet), and the low-frequency ratio of specific heats of CO2 at Mars temperatures with
+# the bending mode excited, gamma_0 = 9/7 (Maurice et al. 2022, Nature 605, 653: sound below the CO2
+# relaxation frequency, ~240 Hz, travels at sqrt(gamma_0 R T); measured ~240 m/s at Jezero).
+MARS_CO2 = (UNIVERSAL_GAS / 43.34e-3, 9.0 / 7.0)
 
 
 class AtmosphereState(NamedTuple):
@@ -55,13 +61,16 @@ def speed_of_sound(temperature: ArrayLike, gas_constant: float, gamma: float) ->
 
 @dataclass(frozen=True)
 class ExponentialAtmosphere:
-    """rho = rho0 exp(-(h - h0)/H); isothermal at the temperature of that scale height (T = g H / R)."""
+    """rho = rho0 exp(-(h - h0)/H); isothermal at the temperature of that scale height, T = g H / R,
+    with g the central body's gravity at h0 (``gravity``, m/s^2: GM / (R + h0)^2 of the planet; the
+    default is the Earth's standard gravity) and R the gas constant of its atmosphere (``gas``:
+    (R in J/(kg K), gamma))."""
 
     rho0: float
     h0: float
     scale_height: float
     gas: tuple[float, float] = EARTH_AIR
-    surface_gravity: float = 9.80665
+    gravity: float = 9.80665
 
     def density(self, altitude: ArrayLike) -> FloatArray:
         return self.rho0 * np.exp(-(np.asarray(altitude, dtype=float) - self.h0) / self.scale_height)
@@ -69,8 +78,61 @@ class ExponentialAtmosphere:
     def state(self, altitude: ArrayLike, latitude: ArrayLike = 0.0, longitude: ArrayLike = 0.0,
               utc: np.datetime64 | None = None) -> AtmosphereState:
         rho = self.density(altitude)
-        temperature = np.full_like(rho, self.surface_gravity * self.scale_height / self.gas[0])
+        temperature = np.full_like(rho, self.gravity * self.scale_height / self.gas[0])
         return AtmosphereState(rho, temperature, speed_of_sound(temperature, *self.gas))
+
+
+# Vallado, D. A., Fundamentals of Astrodynamics and Applications, 4th ed. (2013), Table 8-4,
+# "Exponential Atmospheric Model": base altitude h0 (km), nominal density rho0 (kg/m^3), scale height
+# H (km). The band of h0 holds from h0 to the next base; the last from 1000 km up. Vallado builds
+# it from the US Standard Atmosphere 1976 below 25 km and CIRA-72 above (exospheric temperature
+# 1000 K, i.e. a moderate solar activity): a mean atmosphere, off by factors of several from the
+# actual one above ~200 km as solar activity changes (use nrlmsis for that).
+VALLADO_TABLE_8_4 = (
+    (0.0, 1.225, 7.249), (25.0, 3.899e-2, 6.349), (30.0, 1.774e-2, 6.682), (40.0, 3.972e-3, 7.554),
+    (50.0, 1.057e-3, 8.382), (60.0, 3.206e-4, 7.714), (70.0, 8.770e-5, 6.549), (80.0, 1.905e-5, 5.799),
+    (90.0, 3.396e-6, 5.382), (100.0, 5.297e-7, 5.877), (110.0, 9.661e-8, 7.263), (120.0, 2.438e-8, 9.473),
+    (130.0, 8.484e-9, 12.636), (140.0, 3.845e-9, 16.149), (150.0, 2.070e-9, 22.523), (180.0, 5.464e-10, 29.740),
+    (200.0, 2.789e-10, 37.105), (250.0, 7.248e-11, 45.546), (300.0, 2.418e-11, 53.628), (350.0, 9.518e-12, 53.298),
+    (400.0, 3.725e-12, 58.515), (450.0, 1.585e-12, 60.828), (500.0, 6.967e-13, 63.822), (600.0, 1.454e-13, 71.835),
+    (700.0, 3.614e-14, 88.667), (800.0, 1.170e-14, 124.64), (900.0, 5.245e-15, 181.05), (1000.0, 3.019e-15, 268.00),
+)
+
+
+@dataclass(frozen=True)
+class PiecewiseExponentialAtmosphere:
+    """Density rho0_k exp(-(h - h0_k)/H_k) in the band k with h0_k <= h < h0_(k+1) (the first band
+    also below its base, the last also above its base); temperature and speed of sound of the US
+    Standard Atmosphere 1976 at h (kept at their 1000 km values above, their -5 km values below).
+
+    ``bands``: rows (h0 in km, rho0 in kg/m^3, H in km), increasing in h0. The default is the Earth's,
+    :data:`VALLADO_TABLE_8_4`. The density is discontinuous at the band edges by up to a few per
+    cent, as Vallado's table is.
+    """
+
+    bands: tuple[tuple[float, float, float], ...] = VALLADO_TABLE_8_4
+    _bases: FloatArray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        bases = np.array([b[0] for b in self.bands], dtype=float) * 1e3
+        if len(bases) < 1 or np.any(np.diff(bases) <= 0):
+            raise ValueError("piecewise exponential atmosphere: expected bands with increasing base altitudes")
+        object.__setattr__(self, "_bases", bases)
+
+    def density(self, altitude: ArrayLike) -> FloatArray:
+        """Density (kg/m^3) at geodetic altitude ``altitude`` (m)."""
+        h = np.asarray(altitude, dtype=float)
+        k = np.clip(np.searchsorted(self._bases, h, side="right") - 1, 0, len(self.bands) - 1)
+        table = np.asarray(self.bands, dtype=float)
+        return table[k, 1] * np.exp(-(h - table[k, 0] * 1e3) / (table[k, 2] * 1e3))
+
+    def state(self, altitude: ArrayLike, latitude: ArrayLike = 0.0, longitude: ArrayLike = 0.0,
+              utc: np.datetime64 | None = None) -> AtmosphereState:
+        from .us76 import Z_MIN, USStandardAtmosphere1976
+
+        h = np.asarray(altitude, dtype=float)
+        us76 = USStandardAtmosphere1976().state(np.maximum(h, Z_MIN))
+        return AtmosphereState(self.density(h), us76.temperature, us76.speed_of_sound)
 
 
 @dataclass(frozen=True)

@@ -87,8 +87,9 @@ EARTH = Planet(
     rotation_model="iau2006",
     pole_ra=0.0, pole_dec=90.0 * DEG, pole_ra_rate=-0.641 * DEG, pole_dec_rate=-0.557 * DEG,
     prime_meridian_at_j2000=190.147 * DEG,
-    # US76 sea-level density and the 8.5 km scale height of the NASA Earth fact sheet: an order-of-magnitude
-    # model of the lower atmosphere only; us76 and nrlmsis are the models for orbits.
+    # US76 sea-level density and the 8.5 km scale height of the NASA Earth fact sheet: the default of a
+    # one-band exponential atmosphere's missing field only; with neither rho0 nor the scale height
+    # given, the Earth's exponential atmosphere is Vallado's table of bands (atmosphere.py).
     exponential_atmosphere=ExponentialAtmosphereConstants(1.225, 0.0, 8500.0),
     default_atmosphere="nrlmsis",
     gravity_field_file="GGM03S_60.txt",

@@ -18,6 +18,7 @@ from ..environment.atmosphere import (
     NRLMSIS,
     Atmosphere,
     ExponentialAtmosphere,
+    PiecewiseExponentialAtmosphere,
     TabulatedAtmosphere,
     shipped_table,
 )
@@ -123,10 +124,14 @@ def make_atmosphere(scenario: Scenario, base_dir: Path | None = None) -> Atmosph
     if settings.model == "none":
         return None
     if settings.model == "exponential":
+        if planet.name == "earth" and settings.rho0_kg_m3 is None and settings.scale_height_km is None:
+            return PiecewiseExponentialAtmosphere()  # Vallado's table, 0 to 1000 km and above
         default = planet.exponential_atmosphere
         rho0 = settings.rho0_kg_m3 if settings.rho0_kg_m3 is not None else default.rho0
         scale = settings.scale_height_km * 1e3 if settings.scale_height_km is not None else default.scale_height
-        return ExponentialAtmosphere(rho0, settings.h0_km * 1e3, scale, gas)
+        h0 = settings.h0_km * 1e3
+        # isothermal at T = g H / R with the central body's own gravity at h0
+        return ExponentialAtmosphere(rho0, h0, scale, gas, planet.gm / (planet.equatorial_radius + h0) ** 2)
     if settings.model == "nrlmsis":
         return NRLMSIS(settings.f107_sfu, settings.f107a_sfu, tuple(settings.ap), float(settings.nrlmsis_version))
     if settings.model == "us76":

@@ -880,6 +880,10 @@ def _environment_problems(scenario: Scenario) -> list[str]:
             and planet.gravity_field_file is None:
         problems.append(f"environment.gravity.coefficients_file: no spherical-harmonic field is shipped for "
                         f"{planet.name}; give a coefficient file")
+    if env.atmosphere.model == "exponential" and planet.name == "earth" \
+            and (env.atmosphere.rho0_kg_m3 is None) != (env.atmosphere.scale_height_km is None):
+        problems.append("environment.atmosphere: for the Earth give both rho0_kg_m3 and scale_height_km (one "
+                        "band), or neither (Vallado's table of bands, 0 to 1000 km)")
     if env.atmosphere.model == "exponential" and env.atmosphere.rho0_kg_m3 is None \
             and planet.exponential_atmosphere is None:
         problems.append(f"environment.atmosphere: {planet.name} has no default exponential atmosphere; "
