@@ -363,10 +363,19 @@ def _spin_inertia(sc: BuiltSpacecraft) -> np.ndarray:
 
 
 def onboard_sun(epoch: Epoch, planet: Planet):
-    """The flight software's Sun model (low-order ephemeris), as a function of t; None without one."""
+    """The flight software's Sun model: the Sun's position (m, in I, from the central body) as a
+    function of t; None for a body with no ephemeris entry.
+
+    About the Earth: the low-order series of Montenbruck & Gill (1 arcmin), what flight software
+    carries. About any other body (Mars, the Moon, a custom body sharing a DE421 body's position):
+    JPL DE421, the ephemeris the environment uses there (the series is geocentric only); a
+    low-order planetary theory on board is not modelled."""
     from .environment.ephemerides import make_ephemeris
 
     if planet.ephemeris_name is None:
         return None
-    ephemeris = make_ephemeris("low_order", epoch, planet.ephemeris_name)
+    if planet.ephemeris_name == "sun":
+        return lambda t: np.zeros(3)
+    model = "low_order" if planet.ephemeris_name == "earth" else "de421"
+    ephemeris = make_ephemeris(model, epoch, planet.ephemeris_name)
     return lambda t: ephemeris.position_I("sun", t)

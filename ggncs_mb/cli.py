@@ -236,9 +236,21 @@ def cmd_env(args: argparse.Namespace) -> int:
 
     out = Path(args.output)
     if args.figure == "sun":
-        path, seasons = figures.sun_year(args.year or 2001, out / f"sun_{args.year or 2001}.png")
-        for name, when in seasons.items():
-            print(f"{figures.SEASON_LABELS[name]:18s} {when:%Y-%m-%d %H:%M:%S} UTC")
+        year = args.year or 2001
+        path, seasons = figures.sun_year(year, out / f"sun_{year}.png")
+        if args.ephemeris == "de421":
+            from .environment.ephemerides import seasons_de421
+
+            if not 1900 <= year <= 2050:
+                raise UserError(f"--year: DE421 covers 1900-2050, got {year}")
+            precise = {name: figures.tt_jd_to_utc(jd) for name, jd in seasons_de421(year).items()}
+            print(f"{'':18s} {'DE421, apparent place':23s} {'low-order series':23s} low-order - DE421")
+            for name, when in seasons.items():
+                print(f"{figures.SEASON_LABELS[name]:18s} {precise[name]:%Y-%m-%d %H:%M:%S} UTC  "
+                      f"{when:%Y-%m-%d %H:%M:%S} UTC  {(when - precise[name]).total_seconds():+8.0f} s")
+        else:
+            for name, when in seasons.items():
+                print(f"{figures.SEASON_LABELS[name]:18s} {when:%Y-%m-%d %H:%M:%S} UTC")
     elif args.figure == "magnetic":
         year = args.year or 1995
         if not 1900 <= year <= 2030:
@@ -340,6 +352,9 @@ def parser() -> argparse.ArgumentParser:
     env.add_argument("figure", choices=["sun", "magnetic", "atmosphere"])
     env.add_argument("--year", type=int, help="year of the figure")
     env.add_argument("--model", choices=["igrf", "dipole"], help="magnetic field model (default igrf)")
+    env.add_argument("--ephemeris", choices=["low_order", "de421"], default="low_order",
+                     help="sun: also print the equinoxes and solstices from JPL DE421 with the apparent-place "
+                          "reduction (light time, aberration, precession-nutation), to the second")
     env.add_argument("-o", "--output", metavar="DIR", default=".", help="output folder (default: here)")
     env.set_defaults(func=cmd_env)
 

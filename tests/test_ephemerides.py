@@ -116,16 +116,58 @@ def test_low_order_series_against_de421(body, angle_arcmin, distance):
     assert (err / np.linalg.norm(ref, axis=1)).max() < distance if body == "sun" else err.max() < distance
 
 
+def tdb_of_utc(year, month, day, hour=0, minute=0, second=0.0):
+    """TDB two-part JD of a UTC instant by erfa's own chain (UTC -> TAI -> TT -> TDB, the TDB - TT
+    series at the geocentre), composed here independently of ggncs_mb.frames.time."""
+    utc = erfa.dtf2d("UTC", year, month, day, hour, minute, second)
+    tt = erfa.taitt(*erfa.utctai(*utc))
+    ut_fraction = (utc[0] - 0.5 + utc[1]) % 1.0  # UT1 ~ UTC: dtdb's diurnal terms are 2 us
+    return erfa.tttdb(*tt, erfa.dtdb(*tt, ut_fraction, 0.0, 0.0, 0.0))
+
+
+def earth_barycentric_km(eph, jd1, jd2):
+    return (eph.position("earthmoon", jd1, jd2) - eph.position("moon", jd1, jd2) / (1.0 + eph.EMRAT)).ravel()
+
+
 def test_de421_relative_positions(de421):
+    """Positions relative to the central body against DE421's segments read directly with jplephem
+    (the barycentric Sun, Mars system barycentre and Earth-Moon barycentre, the geocentric Moon),
+    at the TDB of the epoch, and the Earth -> Sun vector against an independent ephemeris, erfa's
+    epv00 (VSOP2000-based; documented 4.6 km worst-case error in the Earth's heliocentric position).
+    Tolerance against jplephem: 1 m (the 600 s interpolation errs by 1 mm; the rest is round-off of
+    a 2e11 m vector); against epv00: 10 km. Using UTC instead of TDB moves the Earth 2000 km."""
     epoch = Epoch.from_iso("2010-06-01T00:00:00")
-    earth_centred = DE421Ephemeris(epoch, "earth")
+    jd1, jd2 = tdb_of_utc(2010, 6, 1)
+    sun = de421.position("sun", jd1, jd2).ravel()
+    mars = de421.position("mars", jd1, jd2).ravel()
+    earth = earth_barycentric_km(de421, jd1, jd2)
     mars_centred = DE421Ephemeris(epoch, "mars")
-    # the Sun seen from Mars minus the Sun seen from the Earth is the Earth seen from Mars
-    np.testing.assert_allclose(mars_centred.position_I("sun", 0.0) - earth_centred.position_I("sun", 0.0),
-                               mars_centred.position_I("earth", 0.0), rtol=1e-12, atol=1.0)
-    # the Moon is 356000-407000 km away
-    assert 3.5e8 < np.linalg.norm(earth_centred.position_I("moon", 0.0)) < 4.1e8
+    earth_centred = DE421Ephemeris(epoch, "earth")
+    np.testing.assert_allclose(mars_centred.position_I("sun", 0.0), (sun - mars) * 1e3, rtol=0.0, atol=1.0)
+    np.testing.assert_allclose(mars_centred.position_I("earth", 0.0), (earth - mars) * 1e3, rtol=0.0, atol=1.0)
+    np.testing.assert_allclose(earth_centred.position_I("sun", 0.0), (sun - earth) * 1e3, rtol=0.0, atol=1.0)
+    heliocentric_earth_au = erfa.epv00(jd1, jd2)[0][0]
+    au = 149597870700.0
+    np.testing.assert_allclose(earth_centred.position_I("sun", 0.0), -heliocentric_earth_au * au, rtol=0.0,
+                               atol=10e3)
     assert earth_centred.position_I("moon", np.zeros(4)).shape == (4, 3)
+
+
+def test_de421_time_argument_is_tdb(de421):
+    """The geocentric Moon at 2020-01-01 00:00 UTC, where TDB - UTC = 69.18 s (37 leap seconds +
+    32.184 s + 1.6 ms): the Moon moves 1 km/s about the Earth, so a UTC time argument puts it
+    ~70 km off. Reference: DE421's geocentric Moon segment read with jplephem at the TDB from
+    erfa's chain (see tdb_of_utc). Tolerance 1 m: the interpolation's 1 mm and round-off, 1e-5 of
+    the 70 km a wrong time scale makes."""
+    epoch = Epoch.from_iso("2020-01-01T00:00:00")
+    jd1, jd2 = tdb_of_utc(2020, 1, 1)
+    reference = de421.position("moon", jd1, jd2).ravel() * 1e3
+    eph = DE421Ephemeris(epoch, "earth")
+    for t in (0.0, np.array([0.0])):
+        np.testing.assert_allclose(np.reshape(eph.position_I("moon", t), 3), reference, rtol=0.0, atol=1.0)
+    utc = erfa.dtf2d("UTC", 2020, 1, 1, 0, 0, 0.0)
+    wrong = de421.position("moon", *utc).ravel() * 1e3
+    assert np.linalg.norm(wrong - reference) > 50e3  # what the test tells apart
 
 
 def test_interpolated_single_instants_match_de421_directly():
@@ -139,3 +181,60 @@ def test_interpolated_single_instants_match_de421_directly():
     # jplephem resolves its time argument to some 0.5 us, in which the Earth moves 1.5 cm about the
     # Sun: that, not the interpolation, sets the 5 cm bound here
     assert np.max(np.linalg.norm(sun - eph.position_I("sun", t), axis=1)) < 0.05
+
+
+def apparent_sun_longitude_erfa(jd_tt):
+    """Apparent geocentric ecliptic longitude of the Sun (rad, true equinox of date) from erfa alone:
+    the Earth and the Sun from erfa.epv00 (not DE421), light time, erfa.ab's aberration, the ICRS
+    -> mean ecliptic of date matrix erfa.ecm06 and the nutation in longitude of erfa.nut06a (the
+    Sun's latitude is under 1 arcsec, so adding dpsi to the mean longitude is exact to 1e-6 arcsec)."""
+    d1, d2 = 2400000.5, jd_tt - 2400000.5
+    _, pvb = erfa.epv00(d1, d2)
+    tau = 0.0
+    for _ in range(3):
+        helio, bary = erfa.epv00(d1, d2 - tau)
+        rel = (bary[0] - helio[0]) - pvb[0]
+        tau = np.linalg.norm(rel) / C_LIGHT_AU_DAY
+    distance = np.linalg.norm(rel)
+    v = pvb[1] / C_LIGHT_AU_DAY
+    x, y, _ = erfa.ecm06(d1, d2) @ erfa.ab(rel / distance, v, distance, np.sqrt(1 - v @ v))
+    return np.mod(np.arctan2(y, x) + erfa.nut06a(d1, d2)[0], 2 * np.pi)
+
+
+def test_apparent_sun_longitude_de421_against_erfa():
+    """The library's apparent place of the Sun (DE421, its own aberration formula, erfa's
+    precession-nutation matrix) against erfa's independent chain above, over 2001. epv00's Earth
+    errs by at most 4.6 km (0.006 arcsec); measured agreement 0.01 arcsec; bound 0.05 arcsec, i.e.
+    1.2 s of the Sun's motion (the CLI prints the seasons to the second)."""
+    from ggncs_mb.environment.ephemerides import apparent_sun_longitude_de421
+
+    for jd in 2451910.5 + np.linspace(0.0, 365.0, 13):
+        diff = (apparent_sun_longitude_de421(jd) - apparent_sun_longitude_erfa(jd) + np.pi) % (2 * np.pi) - np.pi
+        assert abs(np.degrees(diff) * 3600) < 0.05, (jd, np.degrees(diff) * 3600)
+
+
+def test_env_sun_de421_prints_the_2001_seasons_to_the_second(tmp_path, capsys):
+    """`ggncs env sun --ephemeris de421`: each DE421 instant printed to the second is (a) within
+    30 s of USNO's published minute (USNO rounds to the minute) and (b) within 2 s of the root of
+    erfa's independent apparent longitude (0.05 arcsec = 1.2 s, plus the printed second's rounding);
+    the low-order instants beside them are the seed's series (within 15 min, its accuracy)."""
+    from ggncs_mb.cli import main
+
+    assert main(["env", "sun", "--year", "2001", "--ephemeris", "de421", "-o", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    labels = {"march_equinox": "March equinox", "june_solstice": "June solstice",
+              "september_equinox": "September equinox", "december_solstice": "December solstice"}
+    low = seasons_low_order(2001)
+    for name, (target, usno) in USNO_2001.items():
+        line = next(ln for ln in lines if ln.startswith(labels[name]))
+        fields = line[len(labels[name]):].split()
+        precise = dt.datetime.fromisoformat(f"{fields[0]}T{fields[1]}")
+        low_order = dt.datetime.fromisoformat(f"{fields[3]}T{fields[4]}")
+        assert abs((precise - usno).total_seconds()) <= 30, (name, precise)
+
+        def offset(jd, target=target):
+            return (apparent_sun_longitude_erfa(jd) - np.radians(target) + np.pi) % (2 * np.pi) - np.pi
+
+        reference = jd_tt_to_utc(brentq(offset, low[name] - 1.0, low[name] + 1.0, xtol=1e-9))
+        assert abs((precise - reference).total_seconds()) <= 2, (name, precise, reference)
+        assert abs((low_order - precise).total_seconds()) < 15 * 60

@@ -108,6 +108,76 @@ def seasons_low_order(year: int) -> dict[str, float]:
     return out
 
 
+C_LIGHT = 299792458.0  # m/s
+
+
+def _de421_file():
+    import de421
+    from jplephem import Ephemeris as JplEphemeris
+
+    return JplEphemeris(de421)
+
+
+def apparent_sun_longitude_de421(jd_tt: float, ephemeris=None) -> float:
+    """Apparent geocentric ecliptic longitude (rad, true equinox and ecliptic of date) of the Sun
+    from JPL DE421, at the TT Julian date ``jd_tt``.
+
+    The reduction (IERS Conventions 2010 ch. 7 / Explanatory Supplement 3rd ed. ch. 7): barycentric
+    Earth from DE421 (Earth-Moon barycentre less the Moon's share); the Sun at the time its light
+    left it (light time iterated three times, 8.3 min); the annual aberration of the geocentre's
+    barycentric velocity by the Lorentz transformation of the direction, u' = (u / gamma + beta +
+    (u . beta) beta / (1 + 1/gamma)) / (1 + u . beta); then the GCRS -> true equator and equinox of
+    date matrix (IAU 2006/2000A, erfa.pnm06a) and the true obliquity (erfa.obl06 + nutation
+    erfa.nut06a). Left out: the gravitational deflection (zero for the Sun itself), the diurnal
+    aberration and parallax (a geocentric place), the 1.7 ms of TDB - TT in the time argument (the
+    Sun moves 7e-5 arcsec in it).
+    """
+    import erfa
+
+    eph = ephemeris if ephemeris is not None else _de421_file()
+    emrat = float(eph.EMRAT)
+    jd1, jd2 = 2400000.5, float(jd_tt) - 2400000.5
+    emb, emb_v = eph.position_and_velocity("earthmoon", jd1, jd2)
+    moon, moon_v = eph.position_and_velocity("moon", jd1, jd2)
+    earth_km = (emb - moon / (1.0 + emrat)).ravel()
+    beta = ((emb_v - moon_v / (1.0 + emrat)).ravel() * 1e3 / 86400.0) / C_LIGHT  # km/day -> v / c
+    tau = 0.0
+    for _ in range(3):
+        rel = eph.position("sun", jd1, jd2 - tau).ravel() - earth_km
+        tau = float(np.linalg.norm(rel)) * 1e3 / C_LIGHT / 86400.0
+    u = rel / np.linalg.norm(rel)
+    inv_gamma = np.sqrt(1.0 - beta @ beta)
+    apparent = (u * inv_gamma + beta + (u @ beta) * beta / (1.0 + inv_gamma)) / (1.0 + u @ beta)
+    x, y, z = erfa.pnm06a(jd1, jd2) @ apparent
+    eps = erfa.obl06(jd1, jd2) + erfa.nut06a(jd1, jd2)[1]
+    return float(np.mod(np.arctan2(y * np.cos(eps) + z * np.sin(eps), x), 2 * np.pi))
+
+
+SEASON_LONGITUDES_DEG = {"march_equinox": 0.0, "june_solstice": 90.0, "september_equinox": 180.0,
+                         "december_solstice": 270.0}
+
+
+def seasons_de421(year: int) -> dict[str, float]:
+    """TT Julian dates of the equinoxes and solstices of a year from DE421's apparent Sun.
+
+    Roots of :func:`apparent_sun_longitude_de421` = 0, 90, 180, 270 deg by Brent's method to 1e-8
+    day (1 ms), bracketed around the low-order series' instants (within 15 min of these).
+    """
+    from scipy.optimize import brentq
+
+    eph = _de421_file()
+    out = {}
+    for name, jd_low in seasons_low_order(year).items():
+        target = SEASON_LONGITUDES_DEG[name] * DEG
+
+        def offset(jd: float, target: float = target) -> float:
+            diff = apparent_sun_longitude_de421(jd, eph) - target
+            return float((diff + np.pi) % (2 * np.pi) - np.pi)
+
+        out[name] = brentq(offset, jd_low - 1.0, jd_low + 1.0, xtol=1e-8)
+    return out
+
+
 def low_order_moon(T: ArrayLike) -> FloatArray:
     """Geocentric Moon (m, EME2000) at T Julian centuries of TT from J2000 (M&G eq. 3.45-3.48)."""
     T = np.asarray(T, dtype=float)
