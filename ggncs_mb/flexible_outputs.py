@@ -15,6 +15,7 @@ import exudyn as exu
 import numpy as np
 from numpy.typing import NDArray
 
+from .bodies.held_loads import held_loads_power
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
 from .jointed_outputs import SYSTEM_CHANNELS, flexible_appendage_channels
@@ -29,7 +30,7 @@ ENERGY_CHANNELS = (
     ("kinetic_energy_rigid", 1, "J", "", "its part from the rigid motion (modal rates zero)"),
     ("kinetic_energy_elastic", 1, "J", "", "its part from the modal rates alone (1/2 sum m |u'|^2)"),
     ("elastic_energy", 1, "J", "", "elastic energy of the flexible appendages"),
-    ("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
+    ("power_external", 1, "W", "", "power of the applied, environment and actuator loads on the central body"),
     ("power_elastic", 1, "W", "", "power of the elastic forces"),
     ("power_damping", 1, "W", "", "power of the modal damping forces"),
 )
@@ -60,8 +61,7 @@ class NodeBuildOutputs:
         flexible appendage eta, eta_dot and, with output grids, eta_ddot)."""
         sc = self.sc
         v_B = state.C_IB.T @ state.v_I
-        p_external = sum(float(load.torque_B @ state.omega_B) + float(load.force_I @ state.v_I)
-                         for load in sc.held_loads)
+        p_external = held_loads_power(sc, state.v_I, state.omega_B)
         spin_momentum_B, spin = np.zeros(3), 0.0
         if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
             t = mbs.systemData.GetTime()

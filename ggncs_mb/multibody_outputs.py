@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .bodies.held_loads import held_loads_power
 from .bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK
 from .bodies.tree_kinematics import link_frames, point_states
 from .environment.perturbations import BodyState
@@ -34,7 +35,8 @@ def tree_channels(tree) -> list[ChannelSpec]:
         ChannelSpec("kinetic_energy_about_com", 1, "J", "", "its part in the motion about the centre of mass "
                                                             "(rotational kinetic energy, Basilisk's sense)"),
         ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
-        ChannelSpec("power_external", 1, "W", "", "power of the applied and environment loads on the central body"),
+        ChannelSpec("power_external", 1, "W", "",
+                    "power of the applied, environment and actuator loads on the central body"),
         ChannelSpec("power_joints", 1, "W", "", "power of the joint torques (springs, dampers, drives, wheel motors)"),
     ]
     for joint in tree.joints:
@@ -73,8 +75,7 @@ class TreeOutputs:
         r_C, v_C = tree.com_state(mbs)
         position_reference, velocity_reference = tree.references()
         force = tree.joint_force if tree.joint_force.size else np.zeros(tree.n_coordinates)
-        p_external = sum(float(load.torque_B @ state.omega_B) + float(load.force_I @ state.v_I)
-                         for load in sc.held_loads)
+        p_external = held_loads_power(sc, state.v_I, state.omega_B)
         return (q, q_t, r_C, v_C, tree.base_rotation, position_reference, velocity_reference, force, state.r_I,
                 state.C_IB, p_external)
 

@@ -75,3 +75,11 @@ def add_actuator_load(mbs: exu.MainSystem, force_body: int, torque_body: int | N
     if torque_body is not None:
         torque = int(mbs.CreateTorque(itemNumber=torque_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
     return HeldLoad(ActuatorLoadSource(), int(force), torque, np.zeros(3), np.zeros(3))
+
+
+def held_loads_power(sc, v_I: np.ndarray, omega_B: np.ndarray) -> float:
+    """Power (W) of every held load on spacecraft ``sc`` now: the environment's and the actuators'
+    (force in I at the central body's origin, moving at ``v_I``; torque in B on the central body,
+    turning at ``omega_B``). The wheels' motor torques are internal: they are not in it."""
+    loads = list(sc.held_loads) + ([sc.actuator_load] if sc.actuator_load is not None else [])
+    return sum((float(load.torque_B @ omega_B) + float(load.force_I @ v_I) for load in loads), 0.0)
