@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ggncs_mb.scenario import ScenarioError, load_scenario, parse_scenario, scenario_from_dict, scenario_to_toml
-from tests.helpers import scenario_dict
+from tests.helpers import run_in_memory, scenario_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 MOLNIYA = ROOT / "scenarios" / "molniya.toml"
@@ -19,12 +19,45 @@ def errors_of(data):
 
 
 def test_molniya_is_the_seed_orbit():
+    """scenarios/molniya.toml flies the seed's orbit: Fig. 7 of the seed (section 4.1) publishes
+    a = 26555 km, e = 0.7222, i = 63.4 deg, omega = 270.0 deg, T = 12.0 h for a 24 h ground track,
+    "staying over Russia for a long time". Checked on the simulated trajectory, not on the file:
+
+    - the time between two perigee passages rounds to the published 12.0 h (12 h +- 0.05 h; the
+      60 s samples, refined by a parabola, resolve it to seconds);
+    - the perigee and apogee radii are a (1 -+ e) of the published a, e (7377 and 45733 km) within
+      J2's short-period variation: the elements are osculating at perigee, where J2 (R/r_p)^2 ~ 8e-4
+      times a few shifts them from the mean orbit (measured: apogee 0.47 % higher; bound 1 %);
+    - the inclination of r x v is 63.4 deg (0.05 deg: J2's short-period terms);
+    - omega = 270 deg puts the perigee at the southernmost point (geocentric latitude -i, 0.1 deg);
+    - the share of the period spent north of the equator is Kepler's for the published e and
+      omega: 1 - M(nu = 90 deg) / pi = 0.919 (M the mean anomaly; 0.005 covers J2 and the sampling)."""
     sc = load_scenario(MOLNIYA)
-    orbit = sc.spacecraft[0].orbit
-    assert (orbit.semi_major_axis_km, orbit.eccentricity, orbit.inclination_deg, orbit.arg_periapsis_deg) == (
-        26555.0, 0.7222, 63.4, 270.0)
-    assert sc.simulation.duration_s == 86400.0
+    assert sc.simulation.duration_s == 86400.0  # the published 24 h track
     assert sc.environment.gravity.model == "zonal" and sc.environment.gravity.degree == 2
+    _, rec = run_in_memory(sc)
+    t, r_I, v_I = rec.t, rec["molniya/position_I"], rec["molniya/velocity_I"]
+    radius = np.linalg.norm(r_I, axis=1)
+    a, e, i_deg = 26555e3, 0.7222, 63.4
+
+    def passage(k):  # parabola through the three samples around a sampled minimum of |r|
+        y0, y1, y2 = radius[k - 1:k + 2]
+        return t[k] + 0.5 * (t[1] - t[0]) * (y0 - y2) / (y0 - 2 * y1 + y2)
+
+    minima = [k for k in range(1, len(t) - 1) if radius[k] < radius[k - 1] and radius[k] < radius[k + 1]]
+    assert len(minima) == 1  # the run starts at perigee (true anomaly 0); the next one is 12 h on
+    assert abs(passage(minima[0]) / 3600.0 - 12.0) <= 0.05
+    assert radius.min() == pytest.approx(a * (1 - e), rel=1e-6)  # the start, at perigee
+    assert radius.max() == pytest.approx(a * (1 + e), rel=1e-2)
+    h_I = np.cross(r_I, v_I)
+    inclination = np.degrees(np.arccos(h_I[:, 2] / np.linalg.norm(h_I, axis=1)))
+    np.testing.assert_allclose(inclination, i_deg, atol=0.05)
+    k = minima[0]
+    assert np.degrees(np.arcsin(r_I[k, 2] / radius[k])) == pytest.approx(-i_deg, abs=0.1)
+    eccentric = 2 * np.arctan(np.sqrt((1 - e) / (1 + e)) * np.tan(np.pi / 4))
+    north = 1.0 - (eccentric - e * np.sin(eccentric)) / np.pi
+    one_period = t <= passage(k)
+    assert np.mean(r_I[one_period, 2] > 0.0) == pytest.approx(north, abs=0.005)
 
 
 def test_every_shipped_scenario_loads():
