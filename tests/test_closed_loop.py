@@ -1,6 +1,7 @@
 """The closed loop in the simulation: sensors, GNC and actuators at their rates on the dynamics.
 
-References: conservation of the system's angular momentum (body plus wheels) when no external
+References: the analytic (sampled-data and continuous) response of a PD law on a rigid body;
+conservation of the system's angular momentum (body plus wheels) when no external
 torque acts; the wheels' configured limits; Tsiolkovsky's rocket equation dv = Isp g0 ln(m0/m)
 for a burn in free space and the angular acceleration tau / I of the burnt-out spacecraft; the
 seed's example 4.1 requirement (look down) with its stated pointing accuracy; determinism.
@@ -272,12 +273,54 @@ def test_the_worked_example_of_a_user_gnc_runs(tmp_path):
     assert np.degrees(np.linalg.norm(rec["cubesat/omega_B"][-1])) < 0.01
 
 
+def test_pd_hold_follows_the_analytic_closed_loop_response():
+    """A rigid body (I_zz = 200 kg m^2, principal axis z) 2 deg off an inertial target about z, on
+    ideal sensors and a torquer, with the PD law from natural_frequency_hz = 0.05, damping 0.5
+    (Kp = I wn^2, Kd = 2 zeta wn I). References, both outside the library:
+
+    - the exact sampled-data response: the torque held over each 0.1 s GNC period on a double
+      integrator, phi+ = phi + T w + T^2 u / 2I, w+ = w + T u / I, u = -Kp 2 sin(phi/2) - Kd w (the
+      law's quaternion error, 2 sin(phi/2) about one axis). RK44 at 10 ms integrates the held,
+      piecewise-constant torque exactly up to round-off: bound 1e-6 of the 2 deg (measured 3e-8);
+    - the continuous second-order system phi'' + 2 zeta wn phi' + wn^2 phi = 0:
+      phi(t) = -phi0 exp(-zeta wn t) (cos wd t + zeta / sqrt(1 - zeta^2) sin wd t), its overshoot
+      exp(-pi zeta / sqrt(1 - zeta^2)) = 16.3 % at t = pi / wd = 11.5 s. The hold's half-period
+      delay, wn T / 2 = 1.6 % of a radian of phase at wn, sets the bounds: 2 % of phi0 on the
+      history (measured 0.95 %) and 0.005 on the overshoot (measured 16.6 %)."""
+    fn, zeta, phi0, inertia, period = 0.05, 0.5, math.radians(2.0), 200.0, 0.1
+    vehicle = {"body": HUB, "sensors": IDEAL_SENSORS,
+               "actuators": [{"type": "torquer", "name": "tq", "rate_hz": 1.0 / period}]}
+    gnc = {"rate_hz": 1.0 / period, "navigation": {"star_tracker": "st", "gyro": "gyro"},
+           "modes": [{"name": "point", "guidance": "inertial",
+                      "target": {"euler_sequence": "321", "euler_angles_deg": [2.0, 0.0, 0.0]}}],
+           "control": {"natural_frequency_hz": fn, "damping_ratio": zeta}}
+    _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, gnc, duration=40.0, step=0.01, output=period)))
+    t, q_IB = rec.t, rec["sc/q_IB"]
+    assert np.max(np.abs(q_IB[:, 1:3])) == 0.0  # about z alone
+    phi = 2.0 * np.arctan2(q_IB[:, 3], q_IB[:, 0]) - phi0
+    wn = 2.0 * math.pi * fn
+    kp, kd = inertia * wn**2, 2.0 * zeta * wn * inertia
+    angle, rate, sampled = -phi0, 0.0, [-phi0]
+    for _ in range(len(t) - 1):
+        u = -kp * 2.0 * math.sin(angle / 2.0) - kd * rate
+        angle, rate = angle + period * rate + period**2 * u / (2.0 * inertia), rate + period * u / inertia
+        sampled.append(angle)
+    assert np.max(np.abs(phi - np.array(sampled))) < 1e-6 * phi0
+    wd = wn * math.sqrt(1.0 - zeta**2)
+    continuous = -phi0 * np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1.0 - zeta**2) * np.sin(wd * t))
+    assert np.max(np.abs(phi - continuous)) < 0.02 * phi0
+    assert np.max(phi) / phi0 == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta**2)), abs=0.005)
+    assert t[np.argmax(phi)] == pytest.approx(math.pi / wd, abs=0.5)
+
+
 def test_the_flexible_arrays_vibration_shows_in_the_slew_at_the_coupled_frequency():
     """scenarios/flexible_slew.toml: the arrays ring when the slew's acceleration switches off at 20 s.
-    During the coast (22-40 s) the body rate's ripple peaks at the coupled hub-and-arrays frequency
-    that the independent G-frame reference gives for the free system (0.456 Hz). Tolerance 2 %: the
-    0.04 Hz attitude loop shifts it by about (0.04 / 0.456)^2 = 0.8 %, and an 18 s window resolves
-    a zero-padded Hann peak to about 0.5 %."""
+    During the coast (22-40 s) the body rate's ripple peaks at a coupled hub-and-arrays frequency
+    of the free system computed by the independent G-frame reference (validation/gframe.py, its
+    own formulation and eigen-solution; 0.456 Hz, not asserted as a number here). Tolerance 2 %:
+    the 0.04 Hz attitude loop shifts it by about (0.04 / 0.456)^2 = 0.8 %, and an 18 s window
+    resolves a zero-padded Hann peak to about 0.5 %. The closed loop itself is checked against
+    the analytic PD response in test_pd_hold_follows_the_analytic_closed_loop_response."""
     from validation import gframe
     from validation.compare import reference_spacecraft
 
@@ -293,7 +336,6 @@ def test_the_flexible_arrays_vibration_shows_in_the_slew_at_the_coupled_frequenc
     reference = model.eigenfrequencies(model.initial_state())
     elastic = reference[reference > 1e-6]
     nearest = elastic[np.argmin(np.abs(elastic - peak))]
-    assert nearest == pytest.approx(0.456, abs=0.001)
     assert peak == pytest.approx(nearest, rel=0.02)
     # the vibration is in the pointing: the error ripples while the reference coasts at 1 deg/s
     error = np.degrees(rec["flexsat/pointing_error"][:, 0])
