@@ -111,20 +111,21 @@ class PiecewiseExponentialAtmosphere:
     """
 
     bands: tuple[tuple[float, float, float], ...] = VALLADO_TABLE_8_4
-    _bases: FloatArray = field(init=False, repr=False, compare=False)
+    _table: FloatArray = field(init=False, repr=False, compare=False)  # SI: h0 (m), rho0, H (m)
 
     def __post_init__(self) -> None:
-        bases = np.array([b[0] for b in self.bands], dtype=float) * 1e3
-        if len(bases) < 1 or np.any(np.diff(bases) <= 0):
-            raise ValueError("piecewise exponential atmosphere: expected bands with increasing base altitudes")
-        object.__setattr__(self, "_bases", bases)
+        table = np.array(self.bands, dtype=float).reshape(-1, 3) * [1e3, 1.0, 1e3]
+        if len(table) < 1 or np.any(np.diff(table[:, 0]) <= 0) or np.any(table[:, 1:] <= 0):
+            raise ValueError("piecewise exponential atmosphere: expected bands with increasing base altitudes "
+                             "and positive densities and scale heights")
+        object.__setattr__(self, "_table", table)
 
     def density(self, altitude: ArrayLike) -> FloatArray:
         """Density (kg/m^3) at geodetic altitude ``altitude`` (m)."""
         h = np.asarray(altitude, dtype=float)
-        k = np.clip(np.searchsorted(self._bases, h, side="right") - 1, 0, len(self.bands) - 1)
-        table = np.asarray(self.bands, dtype=float)
-        return table[k, 1] * np.exp(-(h - table[k, 0] * 1e3) / (table[k, 2] * 1e3))
+        table = self._table
+        k = np.clip(np.searchsorted(table[:, 0], h, side="right") - 1, 0, len(table) - 1)
+        return table[k, 1] * np.exp(-(h - table[k, 0]) / table[k, 2])
 
     def state(self, altitude: ArrayLike, latitude: ArrayLike = 0.0, longitude: ArrayLike = 0.0,
               utc: np.datetime64 | None = None) -> AtmosphereState:
