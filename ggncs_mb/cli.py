@@ -60,6 +60,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"results: {outcome.results_path}")
     for path in outcome.plot_paths:
         print(f"plot:    {path}")
+    for name, why in outcome.plots_skipped.items():
+        print(f"plot skipped: {name}: {why}")
     if outcome.csv_path:
         print(f"csv:     {outcome.csv_path}")
     return 0 if s.status == "completed" else EXIT_INTERRUPTED
@@ -207,13 +209,20 @@ def environment_lines(scenario) -> list[str]:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     results = _load_results(args.results)
-    from .post.plots import PLOTTERS, make_plots
+    from .post.plots import PLOTTERS, PlotUnavailableError, make_plots
 
     unknown = [n for n in (args.only or []) if n not in PLOTTERS]
     if unknown:
         raise UserError(f"--only: unknown plot {', '.join(unknown)}; known: {', '.join(PLOTTERS)}")
     out_dir = Path(args.output) if args.output else Path(args.results).parent
-    for path in make_plots(results, out_dir, args.only):
+    skipped: dict[str, str] = {}
+    try:  # without --only: the scenario's plot list, leaving out (and naming) those without data
+        paths = make_plots(results, out_dir, args.only, skipped=skipped, strict=bool(args.only))
+    except PlotUnavailableError as exc:
+        raise UserError(f"{args.results}: {exc}") from None
+    for name, why in skipped.items():
+        print(f"plot skipped: {name}: {why}")
+    for path in paths:
         print(f"plot: {path}")
     return 0
 
@@ -277,7 +286,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
     out = Path(args.output) if args.output else Path("results") / scenario.scenario.name
     report = write_report(scenario, args.scenario, results, data, out)
     for c in results:
-        print(f"{'pass' if c.passed else 'FAIL'}  {c.name:38s} {c.error:10.2e}  (tolerance {c.tolerance:.0e})")
+        if c.skipped:
+            print(f"skip  {c.name:38s} {'-':>10s}  not compared: {c.skipped}")
+        else:
+            print(f"{c.status:4s}  {c.name:38s} {c.error:10.2e}  (tolerance {c.tolerance:.0e})")
     print(f"report: {report}")
     return 0 if all(c.passed for c in results) else 1
 
@@ -335,6 +347,8 @@ def _craig_bampton_modes(path: Path, units: str | None) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from .scenario.schema import PLOT_NAMES
+
     p = argparse.ArgumentParser(prog="ggncs", description="Spacecraft GNC simulation with multi-body dynamics "
                                 "on exudyn. Scenarios are TOML files; results are HDF5.")
     from . import __version__
@@ -360,7 +374,9 @@ def parser() -> argparse.ArgumentParser:
                           description="Draw PNG plots from a results file (no simulation is re-run).")
     plot.add_argument("results", help="results file (.h5) written by 'ggncs run'")
     plot.add_argument("-o", "--output", metavar="DIR", help="output folder (default: beside the results)")
-    plot.add_argument("--only", nargs="+", metavar="PLOT", help="ground_track, orbital_elements, energy, attitude")
+    plot.add_argument("--only", nargs="+", metavar="PLOT",
+                      help=f"draw these plots (default: the scenario's outputs.plots, those with data): "
+                           f"{', '.join(PLOT_NAMES)}")
     plot.set_defaults(func=cmd_plot)
 
     export = sub.add_parser("export", help="write channels of a results file to CSV",
