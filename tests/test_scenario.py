@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import tomli_w
 
 from ggncs_mb.scenario import ScenarioError, load_scenario, parse_scenario, scenario_from_dict, scenario_to_toml
 from tests.helpers import scenario_dict
@@ -144,3 +145,193 @@ def test_several_spacecraft_share_one_definition():
     data["spacecraft"].append({**data["spacecraft"][0], "name": "sat2"})
     sc = scenario_from_dict(data)
     assert sc.vehicle_of(sc.spacecraft[0]) is sc.vehicle_of(sc.spacecraft[1])
+
+
+def _wheel(**changes):
+    return {"name": "w1", "axis_G": [0.0, 0.0, 1.0], "mass_kg": 2.0, "spin_inertia_kg_m2": 0.01,
+            "transverse_inertia_kg_m2": 0.006, **changes}
+
+
+def _panel(**joint):
+    return {"name": "p", "type": "rigid", "mass_kg": 5.0, "inertia_kg_m2": [1.0, 1.0, 1.0],
+            "joint": {"type": "revolute", **joint}}
+
+
+def _with_vehicle(**vehicle):
+    data = scenario_dict()
+    data["vehicles"]["bus"].update(vehicle)
+    return data
+
+
+def _with_sc(**changes):
+    data = scenario_dict()
+    data["spacecraft"][0].update(changes)
+    return data
+
+
+NAN, INF = float("nan"), float("inf")
+NON_FINITE_CASES = {
+    "orbit": (_with_sc(orbit={**scenario_dict()["spacecraft"][0]["orbit"], "raan_deg": NAN}),
+              "spacecraft[0].orbit.raan_deg"),
+    "quaternion": (_with_sc(attitude={"q_IB": [NAN, 0.0, 0.0, 1.0]}), "spacecraft[0].attitude.q_IB[0]"),
+    "rate": (_with_sc(attitude={"omega_B_deg_s": [0.0, -INF, 0.0]}), "spacecraft[0].attitude.omega_B_deg_s[1]"),
+    "joint": (_with_vehicle(appendages=[_panel(state="free", angle_deg=NAN)]),
+              "vehicles.bus.appendages[0].joint.angle_deg"),
+    "wheel": (_with_vehicle(wheels=[_wheel(speed_rpm=INF)]), "vehicles.bus.wheels[0].speed_rpm"),
+    "facet": (_with_vehicle(body={"mass_kg": 500.0, "inertia_kg_m2": [100.0, 120.0, 80.0], "surface": {
+        "model": "facets", "facets": [{"area_m2": 1.0, "normal_B": [1.0, 0.0, NAN], "center_B_m": [0, 0, 0]}]}}),
+        "vehicles.bus.body.surface.facets[0].normal_B[2]"),
+    "damping": (_with_vehicle(appendages=[{"name": "a", "type": "flexible", "modes_file": "m.h5",
+                                           "damping_ratio": NAN}]),
+                "vehicles.bus.appendages[0].damping_ratio"),
+    "duration": (scenario_dict(simulation={"duration_s": INF}), "simulation.duration_s"),
+}
+
+
+@pytest.mark.parametrize("case", list(NON_FINITE_CASES))
+def test_nan_and_inf_are_refused_in_float_fields(case):
+    """TOML 1.0 has the float literals nan and inf (toml.io/en/v1.0.0#float); tomllib reads them.
+    A scenario with one in any float field is refused, the field named (it was accepted before and
+    ran into a NaN state or an endless schedule)."""
+    data, field = NON_FINITE_CASES[case]
+    text = tomli_w.dumps(data)
+    assert " = nan" in text or " = inf" in text or "nan," in text or "inf," in text or "nan]" in text
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="bad.toml")
+    assert any(m.startswith(field) and "finite" in m for m in info.value.messages), info.value.messages
+
+
+def test_run_length_is_bounded_and_the_limit_is_said():
+    """1e300 s at a 60 s output step would ask for 1.7e298 samples; a 1 ns update interval of the
+    held gravity terms over 10 min for 6e11 schedule instants: both refused at load, limit named."""
+    from ggncs_mb.scenario.schema import MAX_OUTPUT_SAMPLES, MAX_UPDATE_INSTANTS
+
+    (message,) = errors_of(scenario_dict(simulation={"duration_s": 1e300, "output_step_s": 60.0}))
+    assert message.startswith("simulation: duration_s / output_step_s = 1.67e+298 output samples")
+    assert f"{MAX_OUTPUT_SAMPLES:,}" in message
+    data = scenario_dict(simulation={"duration_s": 600.0, "output_step_s": 600.0 / MAX_OUTPUT_SAMPLES})
+    scenario_from_dict(data)  # exactly at the limit: accepted
+    data = scenario_dict(environment={"gravity": {"model": "point_mass", "update_interval_s": 1e-9}})
+    (message,) = errors_of(data)
+    assert message == (f"environment.gravity.update_interval_s: 6e+11 updates over simulation.duration_s; "
+                       f"at most {MAX_UPDATE_INSTANTS:,} are allowed")
+    data = _with_vehicle(sensors=[{"type": "gyro", "name": "g", "rate_hz": 1e12}])
+    assert any(m.startswith("vehicles.bus.sensors[0].rate_hz: 6e+14 updates") for m in errors_of(data))
+
+
+def test_deeply_nested_toml_is_a_scenario_error():
+    """tomllib recurses once per nesting level: 10 000 nested arrays raise RecursionError in it."""
+    text = tomli_w.dumps(scenario_dict()) + "\n[outputs.x]\ny = " + "[" * 10_000 + "]" * 10_000 + "\n"
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="deep.toml")
+    assert info.value.messages == ["arrays or tables nested too deeply to read; a scenario nests a few levels"]
+
+
+def test_a_fifo_or_a_device_is_not_read(tmp_path):
+    """Opening a FIFO for reading blocks until a writer comes; /dev/zero never ends. Both are
+    refused from their file type (stat), before they are opened."""
+    import os
+
+    fifo = tmp_path / "scenario.toml"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero"), tmp_path):
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path)
+        assert info.value.messages[0].startswith("not a regular file")
+
+
+def _table_scenario(tmp_path, text):
+    (tmp_path / "air.txt").write_text(text)
+    data = scenario_dict(environment={"gravity": {"model": "point_mass"}, "atmosphere": {
+        "model": "tabulated", "table_file": "air.txt", "table_columns": ["h_km", "rho", "T"]}})
+    data["vehicles"]["bus"]["body"]["surface"] = {"model": "cannonball", "area_m2": 1.0}
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("text,what", [
+    ("daemon:x:1:1:/usr/sbin:/bin/bash s3cr3t\n1 2 3\n", "not found: 'h_km', 'rho', 'T'"),
+    ("", "not found: 'h_km', 'rho', 'T'"),
+    ("h_km rho T\n", "at least two rows"),
+    ("h_km rho T\n0 1.2 288\n100 nan 200\n", "finite numbers"),
+])
+def test_a_bad_atmosphere_table_is_refused_at_load(tmp_path, text, what):
+    """A table file without the named columns (an arbitrary file, an empty one) or without data
+    stops `check`, not the run, and the message does not echo the file's text."""
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(_table_scenario(tmp_path, text))
+    (message,) = info.value.messages
+    assert message.startswith("environment.atmosphere.table_file: ") and what in message
+    assert "s3cr3t" not in message and "/bin/bash" not in message
+
+
+@pytest.mark.parametrize("content", [b"", b"\xff\x00not a mesh" * 20])
+def test_an_empty_or_unreadable_surface_mesh_is_refused_at_load(tmp_path, content):
+    """trimesh reads an empty or garbage STL as a mesh of no triangles: no surface for drag."""
+    (tmp_path / "hull.stl").write_bytes(content)
+    data = scenario_dict()
+    data["vehicles"]["bus"]["body"]["surface"] = {"model": "mesh", "mesh_file": "hull.stl"}
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.messages == ["vehicles.bus.body.surface.mesh_file: the mesh has no triangles of positive area"]
+
+
+def test_a_mesh_of_unknown_type_is_refused_at_load(tmp_path):
+    (tmp_path / "hull.foo").write_text("solid\n")
+    data = scenario_dict(vehicles={"bus": {"body": {"mesh": {"file": "hull.foo", "mass_kg": 10.0}}}})
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    (message,) = info.value.messages
+    assert message.startswith("vehicles.bus.body.mesh.file: ") and "cannot read the mesh" in message
+
+
+def _flexible_scenario(tmp_path, modes_file):
+    data = scenario_dict(environment={"gravity": {"model": "none"}}, simulation={"duration_s": 1.0,
+                                                                                 "output_step_s": 0.1})
+    data["vehicles"]["bus"]["appendages"] = [{"name": "wing", "type": "flexible", "modes_file": modes_file,
+                                              "joint": {"position_G_m": [0.0, 1.0, 0.0]}}]
+    path = tmp_path / "flex.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+def test_a_corrupt_mode_set_is_a_clear_error(tmp_path):
+    """The shipped mode set carries a SHA-256 of its arrays: one value changed by 1e-12 relative (a
+    flipped low bit would do the same) is caught at load; a file without a checksum (written before
+    there was one) still loads; a truncated file is not a readable HDF5 file."""
+    import shutil
+
+    import h5py
+
+    shipped = ROOT / "fem_modes" / "solar_array.modeset.h5"
+    with h5py.File(shipped, "r") as f:
+        assert len(f.attrs["checksum_sha256"]) == 64
+    load_scenario(_flexible_scenario(tmp_path, str(shipped)))
+    edited = tmp_path / "edited.h5"
+    shutil.copy(shipped, edited)
+    with h5py.File(edited, "a") as f:
+        f["shapes"][0, 3, 2] *= 1.0 + 1e-12
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(_flexible_scenario(tmp_path, "edited.h5"))
+    (message,) = info.value.messages
+    assert message.startswith("vehicles.bus.appendages[0]: ") and "do not match the file's checksum" in message
+    with h5py.File(edited, "a") as f:
+        del f.attrs["checksum_sha256"]
+    load_scenario(_flexible_scenario(tmp_path, "edited.h5"))
+    truncated = tmp_path / "truncated.h5"
+    truncated.write_bytes(shipped.read_bytes()[: shipped.stat().st_size // 2])
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(_flexible_scenario(tmp_path, "truncated.h5"))
+    assert "not a readable HDF5 file" in info.value.messages[0]
+    missing = tmp_path / "missing.h5"
+    shutil.copy(shipped, missing)
+    with h5py.File(missing, "a") as f:
+        del f.attrs["checksum_sha256"], f["grid_masses"]
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(_flexible_scenario(tmp_path, "missing.h5"))
+    assert "a damaged mode-set file (KeyError" in info.value.messages[0]

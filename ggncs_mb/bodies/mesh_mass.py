@@ -22,8 +22,8 @@ def mesh_mass_properties(path: str | Path, scale: float = 1.0, density: float | 
 
     try:
         mesh = trimesh.load_mesh(str(path), force="mesh")
-    except (ValueError, OSError) as exc:
-        raise MeshError(f"{path}: cannot read the mesh ({exc})") from None
+    except Exception as exc:  # trimesh raises what its readers raise (NotImplementedError for an unknown type)
+        raise MeshError(f"{path}: cannot read the mesh ({type(exc).__name__})") from None
     if scale != 1.0:
         mesh.apply_scale(scale)
     if not mesh.is_watertight or mesh.volume <= 0:

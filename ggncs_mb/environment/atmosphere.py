@@ -153,19 +153,22 @@ class TabulatedAtmosphere:
                   source: str = "<table>") -> TabulatedAtmosphere:
         """Read a whitespace table whose first non-empty row names the columns."""
         rows = [ln.split() for ln in text.splitlines() if ln.strip()]
-        header = rows[0]
-        try:
-            cols = [header.index(c) for c in (altitude_column, density_column, temperature_column)]
-        except ValueError:
+        header = rows[0] if rows else []
+        missing = [c for c in (altitude_column, density_column, temperature_column) if c not in header]
+        if missing:  # the file's own text is not echoed: it may be any file
             raise ValueError(f"{source}: expected columns {altitude_column!r}, {density_column!r}, "
-                             f"{temperature_column!r} in the header; it has {', '.join(header)}") from None
+                             f"{temperature_column!r} in the header (the first non-empty row); not found: "
+                             f"{', '.join(map(repr, missing))}")
+        cols = [header.index(c) for c in (altitude_column, density_column, temperature_column)]
         data = []
         for number, row in enumerate(rows[1:], start=2):
             try:
                 data.append([float(row[c]) for c in cols])
             except (IndexError, ValueError):
                 raise ValueError(f"{source}: data row {number} is not numeric in the chosen columns") from None
-        arr = np.asarray(data)
+        arr = np.asarray(data).reshape(-1, 3)
+        if not np.all(np.isfinite(arr)) or np.any(arr[:, 2] <= 0):
+            raise ValueError(f"{source}: expected finite numbers and positive temperatures in the chosen columns")
         return cls(arr[:, 0] * altitude_unit_m, arr[:, 1], arr[:, 2], gas, source)
 
     @classmethod

@@ -156,6 +156,7 @@ class ModeSet:
                                ("frequencies_hz", "Hz"), ("generalized_masses", "kg"), ("damping_ratios", "-")):
                 ds = f.create_dataset(name, data=np.asarray(getattr(self, name)))
                 ds.attrs["unit"] = unit
+            f.attrs["checksum_sha256"] = _checksum({name: getattr(self, name) for name in _ARRAYS})
         tmp.replace(path)
         return path
 
@@ -171,9 +172,38 @@ class ModeSet:
         with f:
             if f.attrs.get("format") != "ggncs-mb modeset":
                 raise ModeSetError(f"{path}: not a ggncs-mb mode-set file")
-            data = {name: f[name][()] for name in ("grid_ids", "positions_A", "grid_masses", "grid_inertias",
-                                                   "shapes", "frequencies_hz", "generalized_masses",
-                                                   "damping_ratios")}
-            extra = {k.removeprefix("extra:"): str(v) for k, v in f.attrs.items() if k.startswith("extra:")}
-            return cls(**data, interface_grid=int(f.attrs["interface_grid"]), boundary=str(f.attrs["boundary"]),
-                       source=str(f.attrs["source"]), name=str(f.attrs["name"]), extra=extra)
+            try:
+                data = {name: np.asarray(f[name][()]) for name in _ARRAYS}
+                stored = f.attrs.get("checksum_sha256")  # files written before the checksum load without it
+                if stored is not None and _checksum(data) != str(stored):
+                    raise ModeSetError(f"{path}: the arrays do not match the file's checksum (a corrupt or "
+                                       "edited file); write it again from its source")
+                extra = {k.removeprefix("extra:"): str(v) for k, v in f.attrs.items() if k.startswith("extra:")}
+                attrs = dict(interface_grid=int(f.attrs["interface_grid"]), boundary=str(f.attrs["boundary"]),
+                             source=str(f.attrs["source"]), name=str(f.attrs["name"]))
+            except (KeyError, OSError, TypeError, ValueError) as exc:
+                if isinstance(exc, ModeSetError):
+                    raise
+                raise ModeSetError(f"{path}: a damaged mode-set file ({type(exc).__name__}: {exc})") from None
+        try:
+            return cls(**data, **attrs, extra=extra)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, ModeSetError):
+                raise
+            raise ModeSetError(f"{path}: a damaged mode-set file ({type(exc).__name__}: {exc})") from None
+
+
+_ARRAYS = ("grid_ids", "positions_A", "grid_masses", "grid_inertias", "shapes", "frequencies_hz",
+           "generalized_masses", "damping_ratios")
+
+
+def _checksum(arrays: dict[str, object]) -> str:
+    """SHA-256 of the arrays' shapes and values (int64 and float64, little-endian), in _ARRAYS order."""
+    import hashlib
+
+    digest = hashlib.sha256()
+    for name in _ARRAYS:
+        arr = np.ascontiguousarray(arrays[name], dtype="<i8" if name == "grid_ids" else "<f8")
+        digest.update(f"{name}{arr.shape}".encode())
+        digest.update(arr.tobytes())
+    return digest.hexdigest()

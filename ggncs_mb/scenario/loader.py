@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import difflib
+import os
+import stat
 import tomllib
 import typing
 from pathlib import Path
@@ -12,6 +14,8 @@ import tomli_w
 from pydantic import BaseModel, ValidationError
 
 from .schema import Scenario
+
+MAX_SCENARIO_BYTES = 16 * 2**20  # a scenario is a page of text; a bigger file is not one
 
 
 class ScenarioError(Exception):
@@ -27,10 +31,17 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a TOML scenario file."""
     path = Path(path)
     try:
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):  # reading a FIFO or a device would hang or never end
+            kind = "a folder" if stat.S_ISDIR(mode) else "a FIFO, a device or a socket"
+            raise ScenarioError(str(path), [f"not a regular file ({kind}); expected a TOML scenario file"])
+        if os.stat(path).st_size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(str(path), [f"larger than {MAX_SCENARIO_BYTES // 2**20} MiB; expected a TOML "
+                                            "scenario file"])
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(str(path), ["no such file"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the name, a UnicodeDecodeError
         raise ScenarioError(str(path), [f"cannot read the file ({exc})"]) from None
     scenario = parse_scenario(text, source=str(path))
     scenario._base_dir = path.resolve().parent
@@ -68,7 +79,7 @@ def missing_files(scenario: Scenario) -> list[str]:
     if scenario.environment.gravity.model == "spherical_harmonics" and not problems:
         problems += _gravity_file_problems(scenario)
     if not problems:
-        problems += _appendage_problems(scenario)
+        problems += _appendage_problems(scenario) + _surface_and_table_problems(scenario)
     if not problems:
         problems += avionics_problems(scenario)
     return problems
@@ -131,6 +142,33 @@ def _appendage_problems(scenario: Scenario) -> list[str]:
     return problems
 
 
+def _surface_and_table_problems(scenario: Scenario) -> list[str]:
+    """Surface meshes must read and hold triangles, an atmosphere table file must have its columns
+    (checked here so that a bad file stops ``check``, not the run)."""
+    from .instantiate import make_atmosphere, make_facets
+
+    problems = []
+    surfaces = [(f"vehicles.{name}.body.surface", v.body.surface) for name, v in scenario.vehicles.items()]
+    surfaces += [(f"spacecraft[{k}].body.surface", sc.body.surface) for k, sc in enumerate(scenario.spacecraft)
+                 if sc.body is not None]
+    for where, surface in surfaces:
+        if surface is None or surface.model != "mesh":
+            continue
+        try:
+            facets = make_facets(surface, scenario.base_dir)
+        except Exception as exc:  # trimesh raises what its readers raise; the file's text is not echoed
+            problems.append(f"{where}.mesh_file: cannot read the mesh ({type(exc).__name__})")
+            continue
+        if len(facets.area) == 0:
+            problems.append(f"{where}.mesh_file: the mesh has no triangles of positive area")
+    if scenario.environment.atmosphere.model == "tabulated":
+        try:
+            make_atmosphere(scenario, scenario.base_dir)
+        except (ValueError, OSError) as exc:  # UnicodeDecodeError is a ValueError
+            problems.append(f"environment.atmosphere.table_file: {exc}")
+    return problems
+
+
 def _gravity_file_problems(scenario: Scenario) -> list[str]:
     """The coefficient file must read and reach the degree and order asked for."""
     from ..environment.spherical_harmonics import read_gravity_file
@@ -149,9 +187,12 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
     """Validate scenario TOML text; ``source`` names it in error messages."""
     try:
         data = tomllib.loads(text)
+        return scenario_from_dict(data, source)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, [f"TOML syntax error: {exc}"]) from None
-    return scenario_from_dict(data, source)
+    except RecursionError:  # tomllib and pydantic recurse into nested arrays and tables
+        raise ScenarioError(source, ["arrays or tables nested too deeply to read; a scenario nests a few "
+                                     "levels"]) from None
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scenario:

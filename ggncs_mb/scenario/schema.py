@@ -701,6 +701,8 @@ class SpacecraftInstance(Section):
 
 SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
 ADAPTIVE_SOLVERS = ("dopri5",)
+MAX_OUTPUT_SAMPLES = 10_000_000  # duration_s / output_step_s: 80 MB per float channel component in the results
+MAX_UPDATE_INSTANTS = 10_000_000  # per update interval or rate: the run's schedule is held in memory
 
 
 class SimulationSection(Section):
@@ -722,6 +724,10 @@ class SimulationSection(Section):
         if self.step_s is not None and self.step_s > self.output_step_s:
             raise PydanticCustomError("step", "step_s ({step}) must not exceed output_step_s ({out})",
                                       {"step": self.step_s, "out": self.output_step_s})
+        if self.duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES:
+            raise PydanticCustomError(
+                "samples", f"duration_s / output_step_s = {self.duration_s / self.output_step_s:.3g} output samples; "
+                f"at most {MAX_OUTPUT_SAMPLES:,} are allowed (lengthen output_step_s or shorten duration_s)")
         return self
 
 
@@ -796,6 +802,7 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        problems += _update_instant_problems(self, self.simulation.duration_s)
         for name, vehicle in self.vehicles.items():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
@@ -847,6 +854,27 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
             problems.append(f"{where}.control.momentum_dumping_gain_1_s: momentum dumping needs a positive gain")
     if "magnetorquers" in actuators and env.magnetic_field.model == "none":
         problems.append(f"{where}: magnetorquers need environment.magnetic_field (they act on its field)")
+    return problems
+
+
+def _update_instant_problems(section: Section, duration_s: float, where: str = "") -> list[str]:
+    """Every update interval and rate of a run (held loads, drives, sensors, actuators, GNC) gives
+    at most MAX_UPDATE_INSTANTS instants over the duration (all of them are scheduled up front)."""
+    problems = []
+    for name in type(section).model_fields:
+        value = getattr(section, name)
+        path = f"{where}.{name}" if where else name
+        items = (value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list)
+                 else [(None, value)])
+        for key, item in items:
+            if isinstance(item, Section):
+                inner = path if key is None else f"{path}[{key}]" if isinstance(key, int) else f"{path}.{key}"
+                problems += _update_instant_problems(item, duration_s, inner)
+        if name in ("update_interval_s", "pwm_resolution_s", "rate_hz") and isinstance(value, float) and value > 0:
+            count = duration_s * value if name == "rate_hz" else duration_s / value
+            if count > MAX_UPDATE_INSTANTS:
+                problems.append(f"{path}: {count:.3g} updates over simulation.duration_s; at most "
+                                f"{MAX_UPDATE_INSTANTS:,} are allowed")
     return problems
 
 

@@ -17,9 +17,10 @@ NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
 
 class Section(BaseModel):
-    """Base of every table: unknown keys are errors, values are checked on assignment too."""
+    """Base of every table: unknown keys are errors, NaN and infinities are refused in every float
+    field (TOML has `nan` and `inf` literals), values are checked on assignment too."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class OrientationSection(Section):
