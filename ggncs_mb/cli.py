@@ -1,13 +1,17 @@
 """The ``ggncs`` command: run, check, plot and export.
 
-A user error (a bad scenario, a missing file, an unknown channel) prints one message naming the
-file and the field and exits with status 2, without a traceback and before anything is written.
+A user error (a bad scenario, a missing file, an unknown channel, an output folder that cannot
+take the results) prints one message naming the file and the field and exits with status 2,
+without a traceback and before anything is written. Any other failure (the solver, exudyn, a
+bug) is one line and exit status 1; ``--debug`` shows its traceback. Ctrl-C and SIGTERM stop a
+run, keep what it computed and exit with 130.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 from pathlib import Path
 
@@ -20,11 +24,11 @@ class UserError(Exception):
     """Something the user can fix; its text is the whole message."""
 
 
-def _load(path: str):
+def _load(path: str, allow_user_code: bool = False):
     from .scenario.loader import ScenarioError, load_scenario
 
     try:
-        return load_scenario(path), Path(path).read_text(encoding="utf-8")
+        return load_scenario(path, allow_user_code), Path(path).read_text(encoding="utf-8")
     except ScenarioError as exc:
         raise UserError(str(exc)) from None
 
@@ -39,20 +43,29 @@ def _load_results(path: str):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    scenario, text = _load(args.scenario)
-    from .runner import run_scenario
+    scenario, text = _load(args.scenario, args.allow_user_code)
+    from .runner import OutputPathError, file_stem, run_scenario
     from .scenario.instantiate_avionics import AvionicsBuildError
     from .simulation import SimulationError
 
-    out_dir = Path(args.output) if args.output else Path("results") / scenario.scenario.name
+    stem = file_stem(scenario.scenario.name)
+    out_dir = Path(args.output) if args.output else Path("results") / stem
+    progress = False if args.quiet else "bar" if sys.stderr.isatty() else "lines"
     try:
-        outcome = run_scenario(scenario, out_dir, scenario_text=text,
-                               progress=not args.quiet and sys.stderr.isatty(), plots=not args.no_plots)
+        outcome = run_scenario(scenario, out_dir, scenario_text=text, progress=progress, plots=not args.no_plots,
+                               keep_failed=args.keep_failed)
+    except OutputPathError as exc:  # before anything is built or written
+        raise UserError(f"-o: {exc}" if args.output else str(exc)) from None
     except AvionicsBuildError as exc:  # raised while building, before the results file exists
         raise UserError(f"{args.scenario}: {exc}") from None
-    except SimulationError as exc:
-        print(f"ggncs: the simulation stopped: {exc}\nggncs: what was computed before is in "
-              f"{out_dir / (scenario.scenario.name + '.h5')}", file=sys.stderr)
+    except Exception as exc:  # SimulationError (the solver, exudyn, a GNC class) or a bug: one line, exit 1
+        if args.debug:
+            raise
+        what = (str(exc) if isinstance(exc, SimulationError) else
+                f"{type(exc).__name__}: " + next((ln.strip() for ln in str(exc).splitlines() if ln.strip()), ""))
+        kept = (f"what was computed is in {out_dir / (stem + '.h5')} (status 'failed')" if args.keep_failed
+                else "no results were written (--keep-failed keeps what was computed)")
+        print(f"ggncs: the run failed: {what}; {kept}", file=sys.stderr)
         return EXIT_SIMULATION_FAILED
     s = outcome.summary
     print(f"{s.status}: {s.end_time_s:.6g} s simulated in {s.wall_time_s:.3g} s "
@@ -66,7 +79,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    scenario, _ = _load(args.scenario)
+    scenario, _ = _load(args.scenario, args.allow_user_code)
     print(describe(scenario))
     return 0
 
@@ -140,7 +153,7 @@ def describe(scenario) -> str:
                              f"{load.start_s:g} s{until}")
             else:
                 lines.append(f"    load: torque {load.torque_G_N_m} N m in G from {load.start_s:g} s{until}")
-        lines += avionics_lines(vehicle, sc)
+        lines += avionics_lines(vehicle, sc, scenario.user_code_allowed)
     return "\n".join(lines)
 
 
@@ -156,7 +169,7 @@ def _actuator_detail(actuator) -> str:
     return f"{limit}, " + ("ideal" if ideal else "with command errors")
 
 
-def avionics_lines(vehicle, sc) -> list[str]:
+def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
     """Sensors, actuators and the GNC of one spacecraft, with their rates and error terms."""
     lines = []
     for sensor in vehicle.sensors:
@@ -172,7 +185,8 @@ def avionics_lines(vehicle, sc) -> list[str]:
     gnc = sc.gnc
     if gnc is not None:
         if gnc.custom_class is not None:
-            lines.append(f"    gnc: user class {gnc.custom_class} at {gnc.rate_hz:g} Hz")
+            lines.append(f"    gnc: user class {gnc.custom_class} at {gnc.rate_hz:g} Hz"
+                         + ("" if user_code_allowed else " (not imported: --allow-user-code imports and checks it)"))
         else:
             nav = gnc.navigation
             modes = ", ".join(f"{m.name} ({m.guidance})" for m in gnc.modes)
@@ -262,7 +276,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
         results, data = compare(scenario, args.duration)
     except ValueError as exc:
         raise UserError(f"{args.scenario}: {exc}") from None
-    out = Path(args.output) if args.output else Path("results") / scenario.scenario.name
+    from .runner import file_stem
+
+    out = Path(args.output) if args.output else Path("results") / file_stem(scenario.scenario.name)
     report = write_report(scenario, args.scenario, results, data, out)
     for c in results:
         print(f"{'pass' if c.passed else 'FAIL'}  {c.name:38s} {c.error:10.2e}  (tolerance {c.tolerance:.0e})")
@@ -303,6 +319,7 @@ def parser() -> argparse.ArgumentParser:
     from . import __version__
 
     p.add_argument("--version", action="version", version=f"ggncs-mb {__version__}")
+    p.add_argument("--debug", action="store_true", help="show the traceback of a failure")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a scenario and write results, plots and CSV",
@@ -311,12 +328,19 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="scenario file (TOML)")
     run.add_argument("-o", "--output", metavar="DIR", help="output folder (default: results/<scenario name>)")
     run.add_argument("--no-plots", action="store_true", help="write the results file only")
-    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress (a bar on a terminal, else a line "
+                                                                "every 10 %%)")
+    run.add_argument("--keep-failed", action="store_true", help="keep the results of a run that fails (status "
+                                                                "'failed'); by default a failed run leaves none")
+    run.add_argument("--allow-user-code", action="store_true", help="import and run the scenario's "
+                                                                    "gnc.custom_class (Python code)")
     run.set_defaults(func=cmd_run)
 
     check = sub.add_parser("check", help="validate a scenario and print a summary",
                            description="Validate a scenario file without running it; print what it describes.")
     check.add_argument("scenario", help="scenario file (TOML)")
+    check.add_argument("--allow-user-code", action="store_true", help="import and check the scenario's "
+                                                                      "gnc.custom_class (Python code)")
     check.set_defaults(func=cmd_check)
 
     plot = sub.add_parser("plot", help="draw the plots of a results file",
@@ -362,11 +386,22 @@ def parser() -> argparse.ArgumentParser:
     modes.add_argument("--interface-grid", type=int, help="grid where the appendage attaches")
     modes.add_argument("--save", metavar="FILE", help="write the imported mode set (SI) to this .h5 file")
     modes.set_defaults(func=cmd_modes)
+    for command in sub.choices.values():  # also after the command; SUPPRESS keeps the top level's value
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                             help="show the traceback of a failure")
     return p
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # SIGTERM as Ctrl-C (a run's loop handles both itself, keeping its results)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
     except UserError as exc:
@@ -375,6 +410,16 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ggncs: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Exception as exc:  # a failure that is not the user's input: one line, the traceback on request
+        if args.debug:
+            raise
+        text = next((line.strip() for line in str(exc).splitlines() if line.strip()), "")
+        print(f"ggncs: failed: {type(exc).__name__}{': ' + text if text else ''} (--debug shows the traceback)",
+              file=sys.stderr)
+        return EXIT_SIMULATION_FAILED
+    finally:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 Layout::
 
-    /                      attrs: format, format_version, scenario_name, epoch_utc, status,
+    /                      attrs: format, format_version, scenario_name, epoch_utc, status
+                           ('running', 'completed', 'interrupted', 'failed' and an 'error' attribute),
                            complete, end_time_s, ggncs_mb_version, exudyn_version, created_utc,
                            solver, scenario_toml (the scenario text that made the file)
     /time                  (N,) simulation time, TT seconds after the epoch
@@ -119,14 +120,23 @@ class ResultsWriter:
     def samples(self) -> int:
         return self._count + len(self._pending)
 
-    def close(self, status: str) -> Path:
-        """Write what is buffered, record how the run ended, and move the file to its final name."""
+    def close(self, status: str, error: str | None = None) -> Path:
+        """Write what is buffered, record how the run ended ('completed', 'interrupted', 'failed'
+        with the ``error`` text in the attribute of that name), and move the file to its final name."""
         self.flush()
         self._file.attrs["status"] = status
+        if error is not None:
+            self._file.attrs["error"] = error
         self._file.attrs["complete"] = status == "completed"
         self._file.close()
         os.replace(self.part_path, self.path)
         return self.path
+
+    def discard(self) -> None:
+        """Close and delete the file: a failed run whose partial results are not wanted."""
+        if self._file.id.valid:
+            self._file.close()
+        self.part_path.unlink(missing_ok=True)
 
     def __enter__(self) -> ResultsWriter:
         return self
@@ -139,7 +149,7 @@ class ResultsWriter:
             elif issubclass(exc_type, KeyboardInterrupt):
                 self.close("interrupted")
             else:
-                self.close(f"failed: {exc_type.__name__}: {exc}")
+                self.close("failed", error=f"{exc_type.__name__}: {exc}")
 
 
 class MemoryRecorder:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import re
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,6 +18,10 @@ from .scenario.schema import Scenario
 from .simulation import RunSummary, Simulation
 
 
+class OutputPathError(ValueError):
+    """An output folder that cannot take the results (found before anything is built or written)."""
+
+
 @dataclass
 class RunOutcome:
     summary: RunSummary
@@ -23,14 +30,54 @@ class RunOutcome:
     csv_path: Path | None = None
 
 
+def file_stem(name: str) -> str:
+    """The file name a scenario name gives its results: letters, digits, '.', '-' and '_', every
+    other run of characters (spaces too) one '_' ('Basilisk hinged-panel case' ->
+    'Basilisk_hinged-panel_case'), no leading or trailing dots."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "scenario"
+
+
+def check_output_dir(out_dir: str | Path, stem: str) -> None:
+    """Refuse, writing nothing, an output folder that is a file or under one, that cannot be
+    written, or that holds a folder where a results file of ``stem`` goes."""
+    out_dir = Path(out_dir)
+    try:
+        existing = Path(os.path.abspath(out_dir))
+        while not existing.exists():
+            existing = existing.parent
+        if not existing.is_dir():
+            raise OutputPathError(f"{out_dir}: not a folder ({existing} is a file)" if existing != Path(
+                os.path.abspath(out_dir)) else f"{out_dir}: is a file; expected an output folder")
+        try:  # the only sure test (root, read-only file systems, ACLs): make a folder there and remove it
+            os.rmdir(tempfile.mkdtemp(prefix=".ggncs-write-test-", dir=existing))
+        except OSError as exc:
+            raise OutputPathError(f"{out_dir}: cannot write there ({exc.strerror or exc})") from None
+        for name in (f"{stem}.h5", f"{stem}.h5.part", f"{stem}.csv"):
+            if (out_dir / name).is_dir():
+                raise OutputPathError(f"{out_dir / name}: is a folder, where the results file goes")
+    except ValueError as exc:  # a NUL in the path
+        if isinstance(exc, OutputPathError):
+            raise
+        raise OutputPathError(f"{out_dir!r}: not a usable path ({exc})") from None
+    if len(f"{stem}.h5.part".encode()) > 255:
+        raise OutputPathError(f"{stem}: too long for a file name")
+
+
 def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | None = None,
-                 progress: bool = True, plots: bool = True) -> RunOutcome:
-    """Build and run ``scenario``, writing ``out_dir/<name>.h5`` and its plots and CSV.
+                 progress: bool | str = False, plots: bool = True, keep_failed: bool = False) -> RunOutcome:
+    """Build and run ``scenario``, writing ``out_dir/<name>.h5`` and its plots and CSV (``<name>``:
+    :func:`file_stem` of the scenario name).
 
     ``scenario_text`` is stored in the results as given (the file's own text, comments kept);
-    without it the scenario is written back to TOML.
+    without it the scenario is written back to TOML. ``progress``: see :meth:`Simulation.run`
+    (default off). A run that fails leaves nothing unless ``keep_failed``: then the results hold
+    what was computed and their status is 'failed' (the error in the 'error' attribute). A run
+    stopped by Ctrl-C or SIGTERM keeps what was computed, status 'interrupted'. The output folder
+    is checked (:func:`check_output_dir`, :class:`OutputPathError`) before anything is built.
     """
     out_dir = Path(out_dir)
+    stem = file_stem(scenario.scenario.name)
+    check_output_dir(out_dir, stem)
     built = build(scenario)
     simulation = Simulation(built)
     metadata = {
@@ -43,11 +90,22 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
         "exudyn_version": exu.__version__,
     }
     sc_attrs = {sc.name: {"mass_kg": sc.mass, "inertia_B_kg_m2": sc.inertia_B} for sc in built.spacecraft}
-    writer = ResultsWriter(out_dir / f"{scenario.scenario.name}.h5", metadata, simulation.channels(), sc_attrs)
+    created = [p for p in (out_dir, *out_dir.parents) if not p.exists()]  # removed again if nothing is kept
+    writer = ResultsWriter(out_dir / f"{stem}.h5", metadata, simulation.channels(), sc_attrs)
     try:
         summary = simulation.run(writer, progress=progress)
     except BaseException as exc:
-        writer.close(f"failed: {type(exc).__name__}: {exc}")
+        if isinstance(exc, KeyboardInterrupt):  # outside the run's own handling: what was computed is kept
+            writer.close("interrupted")
+        elif keep_failed:
+            writer.close("failed", error=f"{type(exc).__name__}: {exc}")
+        else:
+            writer.discard()
+            for folder in created:  # deepest first; only the empty folders this run made
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
         raise
     path = writer.close(summary.status)
     outcome = RunOutcome(summary, path)
@@ -58,6 +116,5 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
 
             outcome.plot_paths = make_plots(results, out_dir, list(scenario.outputs.plots))
         if scenario.outputs.csv_channels:
-            outcome.csv_path = results.export_csv(out_dir / f"{scenario.scenario.name}.csv",
-                                                  list(scenario.outputs.csv_channels))
+            outcome.csv_path = results.export_csv(out_dir / f"{stem}.csv", list(scenario.outputs.csv_channels))
     return outcome

@@ -11,10 +11,13 @@ channels at once, and for the multi-body and geodetic channels only what they ar
 (coordinates, rates, references), derived per batch of :data:`OUTPUT_BATCH` samples with numpy and
 then appended to the results (also when the run stops early).
 
-Ctrl-C ends the run after the current output interval; what was computed stays in the results
-file, whose status then says 'interrupted'. During a run SIGINT only raises a flag that the loop
-reads between intervals: a KeyboardInterrupt raised while exudyn's C++ solver runs would surface
-as a SystemError from inside it.
+Ctrl-C (SIGINT) or SIGTERM ends the run after the current output interval; what was computed
+stays in the results file, whose status then says 'interrupted'. During a run both signals only
+raise a flag that the loop reads between intervals: a KeyboardInterrupt raised while exudyn's C++
+solver runs would surface as a SystemError from inside it.
+
+Progress is opt-in: ``progress=True`` (or ``"bar"``) draws a bar on a terminal, ``"lines"`` prints a
+line to stderr at every tenth of the duration (for logs and batch jobs).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import contextlib
 import dataclasses
 import math
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -158,16 +162,34 @@ class _InterruptFlag:
 
 @contextlib.contextmanager
 def _sigint_as_flag() -> Iterator[_InterruptFlag]:
-    """While active, Ctrl-C sets the yielded flag instead of raising (main thread only)."""
+    """While active, Ctrl-C (SIGINT) and SIGTERM set the yielded flag instead of raising or
+    ending the process (main thread only)."""
     flag = _InterruptFlag()
     if threading.current_thread() is not threading.main_thread():
         yield flag
         return
-    previous = signal.signal(signal.SIGINT, flag)
+    previous = {signum: signal.signal(signum, flag) for signum in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield flag
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+class _ProgressLines:
+    """A line on stderr at every tenth of the simulated duration: simulated and wall time, ETA."""
+
+    def __init__(self, duration: float, start: float) -> None:
+        self.duration, self.start, self.next_tenth = duration, start, 1
+
+    def update(self, t: float) -> None:
+        if self.duration <= 0 or t < self.next_tenth * self.duration / 10 * (1 - 1e-12):
+            return
+        self.next_tenth = min(int(10 * t / self.duration * (1 + 1e-12)), 10) + 1
+        wall = time.perf_counter() - self.start
+        left = wall * (self.duration - t) / t if t > 0 else math.inf
+        print(f"ggncs: {100 * t / self.duration:3.0f} %  {t:.6g} of {self.duration:.6g} s simulated, "
+              f"{wall:.3g} s wall, about {left:.3g} s left", file=sys.stderr, flush=True)
 
 
 def _make_solver(solver: str) -> exu.MainSolverExplicit | exu.MainSolverImplicitSecondOrder:
@@ -364,8 +386,10 @@ class Simulation:
                 writer.append(t, row)
         pending.clear()
 
-    def run(self, writer: ResultsWriter | MemoryRecorder | None = None, progress: bool = True) -> RunSummary:
-        """Integrate to the end (or to Ctrl-C), appending each output instant to ``writer``."""
+    def run(self, writer: ResultsWriter | MemoryRecorder | None = None, progress: bool | str = False) -> RunSummary:
+        """Integrate to the end (or to Ctrl-C or SIGTERM), appending each output instant to ``writer``.
+
+        ``progress``: False (default), True or "bar" (a bar on stderr), "lines" (a line every 10 %)."""
         mbs = self.built.mbs
         settings = solver_settings(self.sim)
         solver = _make_solver(self.sim.solver)
@@ -373,8 +397,9 @@ class Simulation:
         samples = 0
         status = "completed"
         t_done = 0.0
-        bar = tqdm(total=float(self.sim.duration_s), unit="s sim", disable=not progress, leave=False,
-                   bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
+        bar = tqdm(total=float(self.sim.duration_s), unit="s sim", disable=progress not in (True, "bar"),
+                   leave=False, bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
+        lines = _ProgressLines(float(self.sim.duration_s), start) if progress == "lines" else None
         times, is_output, due = self.times, self.is_output, self.due
         if any(app.output_grids for sc in self.built.spacecraft for app in [*sc.flexible_appendages, *sc.jointed]):
             settings.timeIntegration.explicit.computeEndOfStepAccelerations = True  # the grids' accelerations
@@ -384,6 +409,7 @@ class Simulation:
         n_held, n_controls = len(self.held), len(self.controls)
         controls = slice(n_held, n_held + n_controls)
         avionics = slice(n_held + n_controls, None)
+        initialized = False
         try:
             with _sigint_as_flag() as interrupt:
                 ctx = self.context(0.0)
@@ -392,6 +418,7 @@ class Simulation:
                 self.update_avionics(0.0, due[0, avionics], ctx)
                 if not solver.InitializeSolver(mbs, settings):
                     raise SimulationError(f"exudyn could not initialise the solver: {solver.GetErrorString()}")
+                initialized = True
                 if writer is not None:
                     pending.append((0.0, *self.sample(ctx)))
                 samples = 1
@@ -401,7 +428,13 @@ class Simulation:
                         break
                     t_next = float(times[i])
                     solver.it.endTime = t_next
-                    if not solver.SolveSteps(mbs, settings):
+                    try:
+                        solved = solver.SolveSteps(mbs, settings)
+                    except exu.ExudynError as exc:  # InternalError, SolverError, ...: one line, the run's place
+                        text = next((ln.strip() for ln in str(exc).splitlines() if ln.strip()), "no error text")
+                        raise SimulationError(f"exudyn stopped at t = {solver.it.currentTime:.6g} s with "
+                                              f"{type(exc).__name__}: {text}") from None
+                    if not solved:
                         raise SimulationError(f"solver {self.sim.solver} failed at t = {solver.it.currentTime:.6g} s: "
                                               f"{solver.GetErrorString() or 'no error text'}")
                     if not np.isfinite(mbs.systemData.GetODE2Coordinates()).all():
@@ -421,10 +454,13 @@ class Simulation:
                         samples += 1
                         bar.update(t_next - t_done)
                         t_done = t_next
+                        if lines is not None:
+                            lines.update(t_done)
         except KeyboardInterrupt:  # a Ctrl-C outside the flag's reach (not the main thread)
             status = "interrupted"
         finally:
             self._emit(writer, pending)  # what was computed is kept, whatever stopped the run
             bar.close()
-            solver.FinalizeSolver(mbs, settings)
+            if initialized:  # FinalizeSolver of a solver never initialised raises, hiding what stopped the run
+                solver.FinalizeSolver(mbs, settings)
         return RunSummary(status, t_done, time.perf_counter() - start, samples)

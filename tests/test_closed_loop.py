@@ -117,7 +117,7 @@ def test_a_burn_follows_the_rocket_equation_and_the_mass_update_reaches_the_dyna
     burn_time = propellant / (2 * thrust / (isp * STANDARD_GRAVITY))  # 245.2 s
     torque = {"type": "step_torque", "torque_G_N_m": [1.0, 0.0, 0.0], "start_s": 260.0}
     data = free_flyer(vehicle, gnc, duration=280.0, step=0.1, output=1.0, loads=[torque])
-    _, rec = run_in_memory(scenario_from_dict(data))
+    _, rec = run_in_memory(scenario_from_dict(data, allow_user_code=True))
     t, mass = rec.t, rec["sc/mass"][:, 0]
     during = t < burn_time - 1.0
     expected_mass = dry + propellant - 2 * thrust / (isp * STANDARD_GRAVITY) * t[during]
@@ -255,10 +255,11 @@ def test_a_user_class_without_the_interface_is_refused_before_the_run(tmp_path):
     path = tmp_path / "s.toml"
     path.write_bytes(tomli_w.dumps(data).encode())
     with pytest.raises(ScenarioError) as info:
-        load_scenario(path)
+        load_scenario(path, allow_user_code=True)
     assert "spacecraft[0].gnc.custom_class: my_gnc.py:Half does not implement the GNC interface" in str(info.value)
     assert "no method step()" in str(info.value)
-    result = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(tmp_path / "out")],
+    result = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(tmp_path / "out"),
+                             "--allow-user-code"],
                             capture_output=True, text=True)
     assert result.returncode == 2
     assert "Traceback" not in result.stderr and "does not implement the GNC interface" in result.stderr
@@ -267,7 +268,7 @@ def test_a_user_class_without_the_interface_is_refused_before_the_run(tmp_path):
 
 def test_the_worked_example_of_a_user_gnc_runs(tmp_path):
     """examples/custom_gnc.toml: the user's class damps a 5.4 deg/s tumble and then holds."""
-    _, rec = run_in_memory(load_scenario(ROOT / "examples" / "custom_gnc.toml"))
+    _, rec = run_in_memory(load_scenario(ROOT / "examples" / "custom_gnc.toml", allow_user_code=True))
     assert rec["cubesat/user_phase"][-1, 0] == 1.0
     assert np.degrees(np.linalg.norm(rec["cubesat/omega_B"][-1])) < 0.01
 
@@ -342,7 +343,8 @@ def test_thrust_on_a_spacecraft_with_wheels_moves_its_centre_of_mass_at_f_over_m
                              "thrusters": [{"position_G_m": [-1.0, 0.0, 0.0], "direction_G": [1.0, 0, 0]}]}]
     gnc = {"rate_hz": 1.0, "custom_class": f"{BURN_GNC}:ConstantThrust", "allow_user_code": True,
            "parameters": {"force_B_N": [100.0, 0.0, 0.0]}}
-    _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, gnc, duration=10.0, step=0.01)))
+    _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, gnc, duration=10.0, step=0.01),
+                                              allow_user_code=True))
     total_mass = HUB["mass_kg"] + 4 * 3.0
     # the thruster pushes along a line through the centre of mass: no torque, the body keeps its attitude
     dv = np.linalg.norm(rec["sc/velocity_I"][-1] - rec["sc/velocity_I"][0])
@@ -371,7 +373,8 @@ def test_a_user_gnc_that_raises_stops_the_run_and_keeps_the_results(tmp_path):
     path = tmp_path / "s.toml"
     path.write_bytes(tomli_w.dumps(data).encode())
     out = tmp_path / "out"
-    result = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(out), "--no-plots"],
+    result = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(out), "--no-plots",
+                             "--allow-user-code", "--keep-failed"],
                             capture_output=True, text=True)
     assert result.returncode not in (0, 2)
     assert "Traceback" not in result.stderr

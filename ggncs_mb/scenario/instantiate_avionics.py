@@ -158,6 +158,9 @@ def load_user_class(spec: str, base_dir: Path | None) -> type:
             path = Path(module_name)
             if not path.is_absolute() and base_dir is not None:
                 path = base_dir / path
+                if not path.resolve().is_relative_to(base_dir.resolve()):
+                    raise AvionicsBuildError(f"gnc.custom_class: {module_name!r} is outside the scenario's folder; "
+                                             "give its absolute path to use it on purpose")
             if not path.is_file():
                 raise AvionicsBuildError(f"gnc.custom_class: no file {path}")
             loader_spec = importlib.util.spec_from_file_location(f"ggncs_user_gnc_{path.stem}", path)
@@ -278,5 +281,9 @@ def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: Veh
         config = GncConfig(period, mass, inertia_B, mu, {s.name: s.type for s in vehicle.sensors},
                            {s.name: s.rate_hz for s in vehicle.sensors}, assemblies,
                            {a.name: a.type for a in vehicle.actuators}, dict(instance.gnc.parameters))
+        if instance.gnc.custom_class is not None and not scenario.user_code_allowed:
+            raise AvionicsBuildError(f"spacecraft {instance.name}: gnc.custom_class {instance.gnc.custom_class!r} "
+                                     "runs Python code; allow it with --allow-user-code (Python: "
+                                     "load_scenario(..., allow_user_code=True))")
         gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I)
     return AvionicsLoop(sensors, gnc, period, delay, actuators)

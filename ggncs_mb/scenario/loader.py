@@ -27,8 +27,12 @@ class ScenarioError(Exception):
         super().__init__("\n".join(f"{source}: {m}" for m in messages))
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a TOML scenario file."""
+def load_scenario(path: str | Path, allow_user_code: bool = False) -> Scenario:
+    """Read and validate a TOML scenario file.
+
+    ``allow_user_code``: import (and so check) and later run a gnc.custom_class the file names; off,
+    the class is not imported and a run refuses it. The file's ``allow_user_code = true`` alone is
+    not enough: the user's Python code runs only when the caller says so."""
     path = Path(path)
     try:
         mode = os.stat(path).st_mode
@@ -43,7 +47,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(str(path), ["no such file"]) from None
     except (OSError, ValueError) as exc:  # ValueError: a NUL in the name, a UnicodeDecodeError
         raise ScenarioError(str(path), [f"cannot read the file ({exc})"]) from None
-    scenario = parse_scenario(text, source=str(path))
+    scenario = parse_scenario(text, source=str(path), allow_user_code=allow_user_code)
     scenario._base_dir = path.resolve().parent
     missing = missing_files(scenario)
     if missing:
@@ -106,7 +110,7 @@ def avionics_problems(scenario: Scenario) -> list[str]:
             except ValueError as exc:
                 problems.append(f"vehicles.{name}.actuators[{k}] ({actuator.name}): {exc}")
     for k, sc in enumerate(scenario.spacecraft):
-        if sc.gnc is not None and sc.gnc.custom_class is not None:
+        if sc.gnc is not None and sc.gnc.custom_class is not None and scenario.user_code_allowed:
             try:
                 load_user_class(sc.gnc.custom_class, scenario.base_dir)
             except AvionicsBuildError as exc:
@@ -183,11 +187,12 @@ def _gravity_file_problems(scenario: Scenario) -> list[str]:
     return []
 
 
-def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
-    """Validate scenario TOML text; ``source`` names it in error messages."""
+def parse_scenario(text: str, source: str = "<scenario>", allow_user_code: bool = False) -> Scenario:
+    """Validate scenario TOML text; ``source`` names it in error messages (``allow_user_code``: as
+    in :func:`load_scenario`)."""
     try:
         data = tomllib.loads(text)
-        return scenario_from_dict(data, source)
+        return scenario_from_dict(data, source, allow_user_code)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, [f"TOML syntax error: {exc}"]) from None
     except RecursionError:  # tomllib and pydantic recurse into nested arrays and tables
@@ -195,11 +200,14 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
                                      "levels"]) from None
 
 
-def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
+def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>", allow_user_code: bool = False) -> Scenario:
+    """Validate a scenario given as nested dicts (``allow_user_code``: as in :func:`load_scenario`)."""
     try:
-        return Scenario.model_validate(data)
+        scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(source, format_validation_error(exc, data)) from None
+    scenario._allow_user_code = bool(allow_user_code)
+    return scenario
 
 
 def scenario_to_toml(scenario: Scenario) -> str:

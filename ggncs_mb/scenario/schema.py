@@ -35,6 +35,8 @@ from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection
 from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
 
+MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
+
 
 class MetaSection(Section):
     name: str = Field(min_length=1, description="short name, used for the results folder")
@@ -45,6 +47,12 @@ class MetaSection(Section):
     def _name_is_a_file_name(cls, value: str) -> str:
         if any(c in value for c in '/\\:*?"<>|') or value.strip() != value:
             raise PydanticCustomError("name", "expected a name usable as a folder name (no / \\ : * ? \" < > |)")
+        if any(ord(c) < 32 or ord(c) == 127 for c in value) or not value.strip("."):
+            raise PydanticCustomError("name", "expected a name usable as a folder name (no control characters, "
+                                              "not only dots)")
+        if len(value) > MAX_NAME_LENGTH:
+            raise PydanticCustomError("name", f"expected at most {MAX_NAME_LENGTH} characters (it names the "
+                                              f"results files), got {len(value)}")
         return value
 
 
@@ -751,11 +759,18 @@ class Scenario(Section):
     simulation: SimulationSection
     outputs: OutputsSection = OutputsSection()
     _base_dir: Path | None = PrivateAttr(None)
+    _allow_user_code: bool = PrivateAttr(False)
 
     @property
     def base_dir(self) -> Path | None:
         """Folder that relative file names in the scenario are taken from (the scenario file's)."""
         return self._base_dir
+
+    @property
+    def user_code_allowed(self) -> bool:
+        """Whoever loaded the scenario allowed its gnc.custom_class to run (``allow_user_code=True``
+        of the loader, ``--allow-user-code`` of the CLI); the file's own flag is not enough."""
+        return self._allow_user_code
 
     @field_validator("epoch_utc")
     @classmethod
