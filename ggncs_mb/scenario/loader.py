@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import difflib
+import os
+import stat
 import tomllib
 import typing
 from pathlib import Path
@@ -12,6 +14,8 @@ import tomli_w
 from pydantic import BaseModel, ValidationError
 
 from .schema import Scenario
+
+MAX_SCENARIO_BYTES = 16 * 2**20  # a scenario is a page of text; a bigger file is not one
 
 
 class ScenarioError(Exception):
@@ -23,16 +27,27 @@ class ScenarioError(Exception):
         super().__init__("\n".join(f"{source}: {m}" for m in messages))
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a TOML scenario file."""
+def load_scenario(path: str | Path, allow_user_code: bool = False) -> Scenario:
+    """Read and validate a TOML scenario file.
+
+    ``allow_user_code``: import (and so check) and later run a gnc.custom_class the file names; off,
+    the class is not imported and a run refuses it. The file's ``allow_user_code = true`` alone is
+    not enough: the user's Python code runs only when the caller says so."""
     path = Path(path)
     try:
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):  # reading a FIFO or a device would hang or never end
+            kind = "a folder" if stat.S_ISDIR(mode) else "a FIFO, a device or a socket"
+            raise ScenarioError(str(path), [f"not a regular file ({kind}); expected a TOML scenario file"])
+        if os.stat(path).st_size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(str(path), [f"larger than {MAX_SCENARIO_BYTES // 2**20} MiB; expected a TOML "
+                                            "scenario file"])
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(str(path), ["no such file"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the name, a UnicodeDecodeError
         raise ScenarioError(str(path), [f"cannot read the file ({exc})"]) from None
-    scenario = parse_scenario(text, source=str(path))
+    scenario = parse_scenario(text, source=str(path), allow_user_code=allow_user_code)
     scenario._base_dir = path.resolve().parent
     missing = missing_files(scenario)
     if missing:
@@ -68,7 +83,7 @@ def missing_files(scenario: Scenario) -> list[str]:
     if scenario.environment.gravity.model == "spherical_harmonics" and not problems:
         problems += _gravity_file_problems(scenario)
     if not problems:
-        problems += _appendage_problems(scenario)
+        problems += _appendage_problems(scenario) + _surface_and_table_problems(scenario)
     if not problems:
         problems += avionics_problems(scenario)
     return problems
@@ -95,7 +110,7 @@ def avionics_problems(scenario: Scenario) -> list[str]:
             except ValueError as exc:
                 problems.append(f"vehicles.{name}.actuators[{k}] ({actuator.name}): {exc}")
     for k, sc in enumerate(scenario.spacecraft):
-        if sc.gnc is not None and sc.gnc.custom_class is not None:
+        if sc.gnc is not None and sc.gnc.custom_class is not None and scenario.user_code_allowed:
             try:
                 load_user_class(sc.gnc.custom_class, scenario.base_dir)
             except AvionicsBuildError as exc:
@@ -131,6 +146,33 @@ def _appendage_problems(scenario: Scenario) -> list[str]:
     return problems
 
 
+def _surface_and_table_problems(scenario: Scenario) -> list[str]:
+    """Surface meshes must read and hold triangles, an atmosphere table file must have its columns
+    (checked here so that a bad file stops ``check``, not the run)."""
+    from .instantiate import make_atmosphere, make_facets
+
+    problems = []
+    surfaces = [(f"vehicles.{name}.body.surface", v.body.surface) for name, v in scenario.vehicles.items()]
+    surfaces += [(f"spacecraft[{k}].body.surface", sc.body.surface) for k, sc in enumerate(scenario.spacecraft)
+                 if sc.body is not None]
+    for where, surface in surfaces:
+        if surface is None or surface.model != "mesh":
+            continue
+        try:
+            facets = make_facets(surface, scenario.base_dir)
+        except Exception as exc:  # trimesh raises what its readers raise; the file's text is not echoed
+            problems.append(f"{where}.mesh_file: cannot read the mesh ({type(exc).__name__})")
+            continue
+        if len(facets.area) == 0:
+            problems.append(f"{where}.mesh_file: the mesh has no triangles of positive area")
+    if scenario.environment.atmosphere.model == "tabulated":
+        try:
+            make_atmosphere(scenario, scenario.base_dir)
+        except (ValueError, OSError) as exc:  # UnicodeDecodeError is a ValueError
+            problems.append(f"environment.atmosphere.table_file: {exc}")
+    return problems
+
+
 def _gravity_file_problems(scenario: Scenario) -> list[str]:
     """The coefficient file must read and reach the degree and order asked for."""
     from ..environment.spherical_harmonics import read_gravity_file
@@ -145,20 +187,27 @@ def _gravity_file_problems(scenario: Scenario) -> list[str]:
     return []
 
 
-def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
-    """Validate scenario TOML text; ``source`` names it in error messages."""
+def parse_scenario(text: str, source: str = "<scenario>", allow_user_code: bool = False) -> Scenario:
+    """Validate scenario TOML text; ``source`` names it in error messages (``allow_user_code``: as
+    in :func:`load_scenario`)."""
     try:
         data = tomllib.loads(text)
+        return scenario_from_dict(data, source, allow_user_code)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, [f"TOML syntax error: {exc}"]) from None
-    return scenario_from_dict(data, source)
+    except RecursionError:  # tomllib and pydantic recurse into nested arrays and tables
+        raise ScenarioError(source, ["arrays or tables nested too deeply to read; a scenario nests a few "
+                                     "levels"]) from None
 
 
-def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
+def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>", allow_user_code: bool = False) -> Scenario:
+    """Validate a scenario given as nested dicts (``allow_user_code``: as in :func:`load_scenario`)."""
     try:
-        return Scenario.model_validate(data)
+        scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(source, format_validation_error(exc, data)) from None
+    scenario._allow_user_code = bool(allow_user_code)
+    return scenario
 
 
 def scenario_to_toml(scenario: Scenario) -> str:

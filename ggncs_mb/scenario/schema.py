@@ -35,6 +35,8 @@ from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection
 from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
 
+MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
+
 
 class MetaSection(Section):
     name: str = Field(min_length=1, description="short name, used for the results folder")
@@ -45,6 +47,12 @@ class MetaSection(Section):
     def _name_is_a_file_name(cls, value: str) -> str:
         if any(c in value for c in '/\\:*?"<>|') or value.strip() != value:
             raise PydanticCustomError("name", "expected a name usable as a folder name (no / \\ : * ? \" < > |)")
+        if any(ord(c) < 32 or ord(c) == 127 for c in value) or not value.strip("."):
+            raise PydanticCustomError("name", "expected a name usable as a folder name (no control characters, "
+                                              "not only dots)")
+        if len(value) > MAX_NAME_LENGTH:
+            raise PydanticCustomError("name", f"expected at most {MAX_NAME_LENGTH} characters (it names the "
+                                              f"results files), got {len(value)}")
         return value
 
 
@@ -703,6 +711,8 @@ class SpacecraftInstance(Section):
 
 SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
 ADAPTIVE_SOLVERS = ("dopri5",)
+MAX_OUTPUT_SAMPLES = 10_000_000  # duration_s / output_step_s: 80 MB per float channel component in the results
+MAX_UPDATE_INSTANTS = 10_000_000  # per update interval or rate: the run's schedule is held in memory
 
 
 class SimulationSection(Section):
@@ -724,6 +734,10 @@ class SimulationSection(Section):
         if self.step_s is not None and self.step_s > self.output_step_s:
             raise PydanticCustomError("step", "step_s ({step}) must not exceed output_step_s ({out})",
                                       {"step": self.step_s, "out": self.output_step_s})
+        if self.duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES:
+            raise PydanticCustomError(
+                "samples", f"duration_s / output_step_s = {self.duration_s / self.output_step_s:.3g} output samples; "
+                f"at most {MAX_OUTPUT_SAMPLES:,} are allowed (lengthen output_step_s or shorten duration_s)")
         return self
 
 
@@ -747,11 +761,18 @@ class Scenario(Section):
     simulation: SimulationSection
     outputs: OutputsSection = OutputsSection()
     _base_dir: Path | None = PrivateAttr(None)
+    _allow_user_code: bool = PrivateAttr(False)
 
     @property
     def base_dir(self) -> Path | None:
         """Folder that relative file names in the scenario are taken from (the scenario file's)."""
         return self._base_dir
+
+    @property
+    def user_code_allowed(self) -> bool:
+        """Whoever loaded the scenario allowed its gnc.custom_class to run (``allow_user_code=True``
+        of the loader, ``--allow-user-code`` of the CLI); the file's own flag is not enough."""
+        return self._allow_user_code
 
     @field_validator("epoch_utc")
     @classmethod
@@ -798,6 +819,7 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        problems += _update_instant_problems(self, self.simulation.duration_s)
         for name, vehicle in self.vehicles.items():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
@@ -849,6 +871,27 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
             problems.append(f"{where}.control.momentum_dumping_gain_1_s: momentum dumping needs a positive gain")
     if "magnetorquers" in actuators and env.magnetic_field.model == "none":
         problems.append(f"{where}: magnetorquers need environment.magnetic_field (they act on its field)")
+    return problems
+
+
+def _update_instant_problems(section: Section, duration_s: float, where: str = "") -> list[str]:
+    """Every update interval and rate of a run (held loads, drives, sensors, actuators, GNC) gives
+    at most MAX_UPDATE_INSTANTS instants over the duration (all of them are scheduled up front)."""
+    problems = []
+    for name in type(section).model_fields:
+        value = getattr(section, name)
+        path = f"{where}.{name}" if where else name
+        items = (value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list)
+                 else [(None, value)])
+        for key, item in items:
+            if isinstance(item, Section):
+                inner = path if key is None else f"{path}[{key}]" if isinstance(key, int) else f"{path}.{key}"
+                problems += _update_instant_problems(item, duration_s, inner)
+        if name in ("update_interval_s", "pwm_resolution_s", "rate_hz") and isinstance(value, float) and value > 0:
+            count = duration_s * value if name == "rate_hz" else duration_s / value
+            if count > MAX_UPDATE_INSTANTS:
+                problems.append(f"{path}: {count:.3g} updates over simulation.duration_s; at most "
+                                f"{MAX_UPDATE_INSTANTS:,} are allowed")
     return problems
 
 
