@@ -273,7 +273,8 @@ def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItem
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
     for app in flexible:
-        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses, app.positions_B, app.shapes_B)
+        n = app.modeset.n_grids  # the real grids, the FFRF body's first points
+        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses, app.positions_B[:n], app.shapes_B[:, :n])
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
     return items
 
@@ -284,7 +285,7 @@ def node_system_com_B(hub: RigidBodyItems, rigid: list[RigidAppendageItems],
     with the appendages on its node."""
     parts = [(hub.mass, np.zeros(3))] + [(app.mass, app.com_B) for app in rigid]
     for app in flexible:
-        masses = app.modeset.grid_masses
+        masses = app.point_masses
         parts.append((app.modeset.total_mass, masses @ app.positions_B / masses.sum()))
     total = sum(m for m, _ in parts)
     return float(total), sum(m * c for m, c in parts) / total
@@ -336,7 +337,7 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
         return sc.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
     rigid += [fe.RigidPart(a.mass, a.com_B, a.inertia_cm_B) for a in sc.rigid_appendages]
-    flexible = [(fe.FlexiblePart(a.modeset.grid_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
+    flexible = [(fe.FlexiblePart(a.point_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
                  np.zeros((1, a.modeset.n_modes))) for a in sc.flexible_appendages]
     mass, _, inertia = fe.mass_properties(rigid, flexible)
     return mass, inertia[0] + _spin_inertia(sc)
@@ -349,7 +350,7 @@ def appendage_own_inertia_B(sc: BuiltSpacecraft) -> np.ndarray:
 
     total = sum((app.inertia_cm_B for app in sc.rigid_appendages), np.zeros((3, 3)))
     for app in sc.flexible_appendages:
-        part = fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness, app.damping)
+        part = fe.FlexiblePart(app.point_masses, app.positions_B, app.shapes_B, app.stiffness, app.damping)
         total = total + fe.mass_properties([], [(part, np.zeros((1, app.modeset.n_modes)))])[2][0]
     return total
 

@@ -43,7 +43,7 @@ class NodeBuildOutputs:
     def __init__(self, sc):
         self.sc = sc
         self.rigid = [fe.RigidPart(app.mass, app.com_B, app.inertia_cm_B) for app in sc.rigid_appendages]
-        self.flexible = [fe.FlexiblePart(app.modeset.grid_masses, app.positions_B, app.shapes_B, app.stiffness,
+        self.flexible = [fe.FlexiblePart(app.point_masses, app.positions_B, app.shapes_B, app.stiffness,
                                          app.damping) for app in sc.flexible_appendages]
         self.grid_shapes = [{grid: app.grid_shapes_A(grid) for grid in app.output_grids}
                             for app in sc.flexible_appendages]

@@ -94,7 +94,7 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
 
     elastic_kinetic = 0.0
 
-    def flexible_points(app, origin, velocity, C_IA, omega_A, positions_A, shapes_A):
+    def flexible_points(app, origin, velocity, C_IA, omega_A, masses, positions_A, shapes_A):
         nonlocal elastic, elastic_kinetic
         eta = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates))
         eta_t = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t))
@@ -102,9 +102,9 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         u_t_A = np.einsum("i,ikl->kl", eta_t, shapes_A)
         x = origin + u_A @ C_IA.T
         v = velocity + np.cross(omega_A, u_A @ C_IA.T) + u_t_A @ C_IA.T
-        points.append((app.modeset.grid_masses, x, v))
+        points.append((masses, x, v))
         elastic += 0.5 * float(np.sum(app.stiffness * eta * eta))
-        elastic_kinetic += 0.5 * float(np.sum(app.modeset.grid_masses * np.sum(u_t_A * u_t_A, axis=1)))
+        elastic_kinetic += 0.5 * float(np.sum(masses * np.sum(u_t_A * u_t_A, axis=1)))
         out[f"modal_{app.name}"] = eta
         out[f"modal_rate_{app.name}"] = eta_t
         for grid in app.output_grids:
@@ -116,12 +116,12 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
                 mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) @ shapes
 
     for app in sc.flexible_appendages:  # on the central body's node, positions and shapes in B
-        flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.positions_B, app.shapes_B)
+        flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.point_masses, app.positions_B, app.shapes_B)
     spring = 0.0
     for app in sc.jointed:
         x, v, C_IA, w = _node_state(mbs, app.node, sc.origin_I)
         if app.flexible:
-            flexible_points(app, x, v, C_IA, w, app.modeset.positions_A, app.modeset.shapes[:, :, :3])
+            flexible_points(app, x, v, C_IA, w, app.points.masses, app.points.positions_A, app.points.shapes_A)
         else:
             bodies.append((app.mass, x, v, C_IA @ app.inertia_A @ C_IA.T, w))
         out[f"joint_angle_{app.name}"] = np.array([app.angle(mbs)])

@@ -289,7 +289,7 @@ def test_the_flexible_arrays_vibration_shows_in_the_slew_at_the_coupled_frequenc
     n = 2**16
     frequencies = np.fft.rfftfreq(n, t[1] - t[0])
     peak = frequencies[np.argmax(np.abs(np.fft.rfft(ripple * np.hanning(ripple.size), n)))]
-    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
     reference = model.eigenfrequencies(model.initial_state())
     elastic = reference[reference > 1e-6]
     nearest = elastic[np.argmin(np.abs(elastic - peak))]

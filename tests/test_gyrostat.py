@@ -54,7 +54,7 @@ def test_flexible_wing_and_a_motor_driven_wheel_agree_with_the_reference():
     built, rec = run_in_memory(scenario)
     assert built.spacecraft[0].gyrostat is not None and built.spacecraft[0].tree is None
     assert relative_drift(rec["sc/angular_momentum_I"]) < 1e-9
-    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
     x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si,
                              wheel_speed={"wheel_1": 3000.0 * np.pi / 30.0})
     states = [model.unpack(x) for x in model.simulate(x0, 20.0, t_eval=rec.t).x]

@@ -51,7 +51,7 @@ def errors_against_reference(data, joint):
     """Largest errors of hub rate, joint angle and modal coordinates, each over its range."""
     scenario = scenario_from_dict(data)
     _, rec = run_in_memory(scenario)
-    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
     x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si)
     states = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=rec.t).x]
 

@@ -175,7 +175,7 @@ def test_system_mass_properties_follow_the_deformation(tmp_path):
 
     scenario = flexible_satellite(tmp_path, duration=3.0)
     _built, rec = run_in_memory(scenario)
-    model = GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = GFrameModel(reference_spacecraft(scenario))
     ref = model.simulate(model.initial_state(), 3.0, t_eval=rec.t)
     props = model.mass_properties(ref.x[-1])
     np.testing.assert_allclose(rec["sat/system_com_G"][-1], props["com_G"], atol=1e-9)

@@ -13,10 +13,13 @@ tolerance:
   range;
 - the energy balance |Delta E - W| / W of both: 1e-6.
 
-Like is compared with like: exudyn's FFRF body holds translational grid motion only, so the
-reference is run with ``translational_only`` too; the same reference with the grids' rotational
-inertias and rotational mode components is reported beside, as the size of what the FFRF body
-leaves out. A spacecraft with moving joints or wheels is compared for the build it has: the
+Both hold the grids' rotary inertia, each its own way: exudyn's FFRF body through offset point
+masses that follow the grids' rotations (ggncs_mb.flexible.point_masses), the reference through
+each grid's rotation rate Phi_R eta_dot and its 3x3 inertia in the kinetic energy; the reference
+without them (``translational_only``, the former FFRF body) is reported beside, as the size of the
+rotary inertia. The row "coupled frequencies vs the mode set's cantilever frequencies / NASTRAN"
+checks the FFRF bodies against the finite-element modes themselves (:func:`cantilever_frequencies`).
+A spacecraft with moving joints or wheels is compared for the build it has: the
 kinematic tree (rigid appendages), the joints build (flexible appendages on moving joints) or the
 central body as a gyrostat (wheels beside flexible appendages); see the functions below for what
 each comparison holds.
@@ -72,9 +75,10 @@ def _wheel_motor(loads, name: str):
     return torque, [t for _, start, end in commands for t in (start, end) if np.isfinite(t)]
 
 
-def reference_spacecraft(scenario: Scenario, translational: bool = True) -> gframe.Spacecraft:
+def reference_spacecraft(scenario: Scenario, translational: bool = False) -> gframe.Spacecraft:
     """The G-frame model of the scenario's first spacecraft: its appendages on their joints, its wheels
-    (motor torques from its wheel_torque loads; their torque and speed limits are not modelled there)."""
+    (motor torques from its wheel_torque loads; their torque and speed limits are not modelled there).
+    ``translational=True`` drops the grids' rotary inertia (the former translational-only FFRF body)."""
     instance = scenario.spacecraft[0]
     vehicle = scenario.vehicle_of(instance)
     body = vehicle.body
@@ -143,12 +147,12 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     results: list[Comparison] = []
     data: dict = {}
 
-    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
     if sc.tree is not None:
         return compare_tree(scenario, built, model, data), data
     if sc.jointed or sc.gyrostat is not None:
         return compare_joints_and_gyrostat(scenario, built, model, data), data
-    model_rot = gframe.GFrameModel(reference_spacecraft(scenario, translational=False))
+    model_rot = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))  # rotary inertia left out
     x0 = model.initial_state()
 
     M_exu = exudyn_mass_matrix(built)
@@ -165,7 +169,8 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     rel = np.abs(f_exu[: len(f_ref)][elastic] - f_ref[elastic]) / f_ref[elastic]
     results.append(Comparison("coupled eigenfrequencies", float(np.max(rel)), 1e-6,
                               f"{int(np.sum(elastic))} elastic frequencies, {f_ref[elastic].min():.4g}-"
-                              f"{f_ref[elastic].max():.4g} Hz; with grid rotation the reference moves them by up to "
+                              f"{f_ref[elastic].max():.4g} Hz; without the grids' rotary inertia they would be off "
+                              "by up to "
                               f"{np.max(np.abs(f_rot[elastic] - f_ref[elastic]) / f_ref[elastic]):.2%}"))
     data["frequencies"] = (f_exu[: len(f_ref)], f_ref, f_rot)
 
@@ -387,7 +392,7 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
         f"# Validation of {scenario.scenario.name}",
         "",
         f"Scenario `{source}`, {_dt.datetime.now(_dt.UTC):%Y-%m-%d %H:%M} UTC: exudyn's build against the independent "
-        "G-frame formulation (validation/gframe.py), translational grid motion in both (as exudyn's FFRF body).",
+        "G-frame formulation (validation/gframe.py), grid rotary inertia in both.",
         "",
         "| comparison | error | tolerance | result | detail |",
         "|---|---|---|---|---|",
@@ -396,7 +401,7 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
         "",
         *(["## Coupled eigenfrequencies (Hz)",
            "",
-           "| # | exudyn | G-frame | G-frame with grid rotation |",
+           "| # | exudyn | G-frame | G-frame without grid rotary inertia |",
            "|---|---|---|---|",
            *[f"| {k + 1} | {a:.6f} | {b:.6f} | {c:.6f} |"
              for k, (a, b, c) in enumerate(zip(f_exu, f_ref, f_rot, strict=True))],

@@ -5,14 +5,17 @@ no constraint, so the explicit solvers stay usable): a rigid one as a second rig
 that node with its centre of mass offset, a flexible one as an ``ObjectFFRFreducedOrder`` whose
 reference frame is that node and whose modal coordinates are a generic node of their own.
 
-The flexible body is built from the mode set: grid positions and the translational parts of the
-mode shapes, brought into the central body's node frame through the joint, and the lumped grid
-masses (exudyn's ``ObjectFFRFreducedOrderInterface`` computes the modal invariants from them). The
-FFRF body has translational degrees of freedom only: the grids' rotational inertias and the
-rotational parts of the mode shapes are left out of its mass (``ggncs modes`` reports how much of
-the mass and inertia that is), while the modal stiffness keeps the mode set's omega^2 mu so that
-the structure is as stiff as the FE model; modal damping is 2 zeta omega mu per mode (mu the mode
-set's generalized mass), the same definitions as the G-frame reference.
+The flexible body is built from the mode set's point masses (:mod:`ggncs_mb.flexible.point_masses`):
+the grids with their translational mode shapes and, for each grid with rotary inertia, up to six
+offset points that follow the grid's rotation (shapes T + R x d) and carry its 3x3 inertia, the
+grid's own mass reduced by theirs. They are brought into the central body's node frame through the
+joint, and exudyn's ``ObjectFFRFreducedOrderInterface`` computes the modal invariants from their
+masses; the modal mass Psi^T M Psi is then the mode set's generalized mass (rotations included) and,
+with the modal stiffness omega^2 mu, the cantilevered modes are the mode set's. The offset points
+add no degrees of freedom (only the invariants change). ``rotary_inertia="left_out"`` builds the
+former translational-only body (grids' rotational inertia and rotational mode components dropped,
+modes too stiff) for comparison. Modal damping is 2 zeta omega mu per mode (mu the mode set's
+generalized mass), the same definitions as the G-frame reference.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from exudyn.utilities import (
 )
 
 from ..flexible.modeset import ModeSet
+from ..flexible.point_masses import PointMasses, RotaryInertia, point_masses
 
 
 @dataclass(frozen=True)
@@ -50,8 +54,9 @@ class FlexibleAppendageItems:
     body: int
     modal_node: int
     modeset: ModeSet
-    positions_B: np.ndarray  # (N, 3) grid positions in the central body's node frame
-    shapes_B: np.ndarray  # (n_modes, N, 3) translational mode shapes in that frame
+    points: PointMasses  # the FFRF body's points (the grids first, then the offset points), in A
+    positions_B: np.ndarray  # (P, 3) the points' positions in the central body's node frame
+    shapes_B: np.ndarray  # (n_modes, P, 3) their translational mode shapes in that frame
     stiffness: np.ndarray  # (n_modes,) modal stiffness
     damping: np.ndarray  # (n_modes,) modal damping
     mass_matrix: np.ndarray  # (n_modes, n_modes) what the FFRF body uses
@@ -61,6 +66,11 @@ class FlexibleAppendageItems:
         """(n_modes, 3) translational mode shapes of one grid, in A."""
         index = int(np.nonzero(self.modeset.grid_ids == grid)[0][0])
         return self.modeset.shapes[:, index, :3]
+
+    @property
+    def point_masses(self) -> np.ndarray:
+        """(P,) masses of the FFRF body's points (kg; sum: the mode set's total mass)."""
+        return self.points.masses
 
 
 def joint_rotation(C_BJ: np.ndarray, angle: float) -> np.ndarray:
@@ -117,14 +127,14 @@ def _matrix_container(matrix: np.ndarray) -> exu.MatrixContainer:
     return container
 
 
-def add_ffrf_body(mbs: exu.MainSystem, name: str, frame_node: int, modeset: ModeSet, positions: np.ndarray,
-                  shapes: np.ndarray, node_type: exu.NodeType):
+def add_ffrf_body(mbs: exu.MainSystem, name: str, frame_node: int, modeset: ModeSet, masses: np.ndarray,
+                  positions: np.ndarray, shapes: np.ndarray, node_type: exu.NodeType):
     """An ``ObjectFFRFreducedOrder`` on the rigid-body node ``frame_node`` with a modal node of its own,
-    from the mode set's grid ``positions`` (N, 3) and translational ``shapes`` (m, N, 3) in that
-    node's frame. Returns (body, modal node, exudyn's modal-invariant interface, modal stiffness,
-    modal damping)."""
-    basis = shapes.reshape(modeset.n_modes, -1).T  # (3N, m)
-    cms = ObjectFFRFreducedOrderInterface(_ModeSetAsFEM(positions, basis, modeset.grid_masses),
+    from the mode set's point ``masses`` (P,), ``positions`` (P, 3) and translational ``shapes``
+    (m, P, 3) in that node's frame (:func:`ggncs_mb.flexible.point_masses.point_masses`). Returns
+    (body, modal node, exudyn's modal-invariant interface, modal stiffness, modal damping)."""
+    basis = shapes.reshape(modeset.n_modes, -1).T  # (3P, m)
+    cms = ObjectFFRFreducedOrderInterface(_ModeSetAsFEM(positions, basis, masses),
                                           rigidBodyNodeType=node_type, roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
     stiffness = modeset.omega**2 * modeset.generalized_masses
     damping = 2.0 * modeset.damping_ratios * modeset.omega * modeset.generalized_masses
@@ -147,16 +157,16 @@ def add_ffrf_body(mbs: exu.MainSystem, name: str, frame_node: int, modeset: Mode
 
 
 def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: ModeSet, r_BJ: np.ndarray,
-                           C_BA: np.ndarray, node_type: exu.NodeType,
-                           output_grids: tuple[int, ...] = ()) -> FlexibleAppendageItems:
+                           C_BA: np.ndarray, node_type: exu.NodeType, output_grids: tuple[int, ...] = (),
+                           rotary_inertia: RotaryInertia = "offset_points") -> FlexibleAppendageItems:
     """A flexible appendage whose floating frame is the central body's node (fixed or locked joint)."""
-    positions_B = np.asarray(r_BJ) + modeset.positions_A @ C_BA.T
-    shapes_B = modeset.shapes[:, :, :3] @ C_BA.T  # (m, N, 3)
-    body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, positions_B, shapes_B,
-                                                              node_type)
+    points = point_masses(modeset, rotary_inertia)
+    positions_B, shapes_B = points.in_frame(r_BJ, C_BA)
+    body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, points.masses, positions_B,
+                                                              shapes_B, node_type)
     mass_matrix = np.asarray(cms.massMatrixReduced, dtype=float)
-    return FlexibleAppendageItems(name, int(body), int(modal_node), modeset, positions_B, shapes_B, stiffness,
-                                  damping, mass_matrix, tuple(output_grids))
+    return FlexibleAppendageItems(name, int(body), int(modal_node), modeset, points, positions_B, shapes_B,
+                                  stiffness, damping, mass_matrix, tuple(output_grids))
 
 
 def field_force_weights(grid_masses: np.ndarray, positions: np.ndarray, shapes: np.ndarray
@@ -185,7 +195,11 @@ def field_force_weights(grid_masses: np.ndarray, positions: np.ndarray, shapes: 
 def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, grid_masses: np.ndarray, positions: np.ndarray,
                        shapes: np.ndarray) -> int:
     """A position marker at an FFRF body's deformed centre of mass on which a force acts as a
-    uniform field's pull on all its grids (:func:`field_force_weights`)."""
+    uniform field's pull on all its grids (:func:`field_force_weights`). ``grid_masses`` (N,),
+    ``positions`` (N, 3) and ``shapes`` (m, N, 3) are the real grids', the FFRF body's first N
+    points: its offset points (:mod:`ggncs_mb.flexible.point_masses`) add nothing to the total mass,
+    the first moment or the modal participations sum m Psi_i, so weights on the grids alone
+    reproduce the whole body's centre of mass and modal participation."""
     grids, weights = field_force_weights(grid_masses, positions, shapes)
     return int(mbs.AddMarker(MarkerSuperElementPosition(bodyNumber=ffrf_body, meshNodeNumbers=grids.tolist(),
                                                         weightingFactors=weights.tolist())))

@@ -43,6 +43,7 @@ from exudyn.utilities import (
 )
 
 from ..flexible.modeset import ModeSet
+from ..flexible.point_masses import PointMasses, point_masses
 from ..frames.rotation import cross3
 from ..scenario.schema import JointSection
 from .appendages import add_ffrf_body, joint_rotation, mass_centre_marker
@@ -70,6 +71,7 @@ class JointedAppendage:
     stiffness: np.ndarray | None = None  # modal stiffness, damping
     damping: np.ndarray | None = None
     output_grids: tuple[int, ...] = ()
+    points: PointMasses | None = None  # a flexible one's FFRF points in A (grids first, then offset points)
 
     @property
     def flexible(self) -> bool:
@@ -112,7 +114,7 @@ def add_jointed_appendage(mbs: exu.MainSystem, hub_body: int, name: str, section
     C_BA = joint_rotation(C_BJ, angle0)
     p_J, v_J, C_IA, omega_I = _frame_state(r_I, v_I, C_IB, omega_B, r_BJ, C_BA, rate0 * C_BJ[:, 2])
     node_type = exu.NodeType.RotationEulerParameters
-    modal_node = stiffness = damping = None
+    modal_node = stiffness = damping = points = None
     if modeset is None:
         com_A = np.asarray(com_A, dtype=float)
         arm_I = C_IA @ com_A
@@ -130,8 +132,9 @@ def add_jointed_appendage(mbs: exu.MainSystem, hub_body: int, name: str, section
         ep_t = AngularVelocity2EulerParameters_t(omega_I, ep)  # omega_I in global axes
         node = int(mbs.AddNode(NodeRigidBodyEP(name=f"{name}_frame", referenceCoordinates=[*p_J, *ep],
                                                initialVelocities=[*v_J, *ep_t])))
-        body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, modeset.positions_A,
-                                                                  modeset.shapes[:, :, :3], node_type)
+        points = point_masses(modeset)
+        body, modal_node, cms, stiffness, damping = add_ffrf_body(mbs, name, node, modeset, points.masses,
+                                                                  points.positions_A, points.shapes_A, node_type)
         at_joint = marker = mbs.AddMarker(MarkerNodeRigid(nodeNumber=node))
         total_mass, node_com_A = float(modeset.total_mass), np.asarray(cms.chiU, dtype=float)
         inertia_A = np.zeros((3, 3))
@@ -143,7 +146,7 @@ def add_jointed_appendage(mbs: exu.MainSystem, hub_body: int, name: str, section
                                                                 stiffness=k, damping=c, offset=offset))
     return JointedAppendage(name, node, body, int(marker), int(joint), int(spring), section, total_mass,
                             node_com_A, np.asarray(inertia_A, dtype=float), modeset, modal_node, stiffness, damping,
-                            tuple(output_grids))
+                            tuple(output_grids), points)
 
 
 def _spring_parameters(section: JointSection) -> tuple[float, float, float]:
