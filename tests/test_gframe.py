@@ -83,17 +83,19 @@ def _dcm(q: np.ndarray) -> np.ndarray:
     ]) / n
 
 
-def _elements(model: GFrameModel, q: np.ndarray, u: np.ndarray) -> tuple[list, list]:
+def _elements(model: GFrameModel, q: np.ndarray, u: np.ndarray) -> tuple[list, list, list]:
     """Mass points [(m, x_I(q))] and rotational inertias [(J_K, C_IK(q), w_K(u))] from first principles.
 
     Uses only the spacecraft data and the coordinate layout (which index is which DOF): the hub's centre of
     mass, wheel masses at their positions and wheels turned by psi about their axes, appendage frames
-    C_GA = C_GJ Rz(theta), grids at P + Phi_T eta, each grid's inertia turning with A plus Phi_R eta_dot.
+    C_GA = C_GJ Rz(theta), grids at P + Phi_T eta, each grid's inertia turning with A plus Phi_R eta_dot, and
+    for A's rotation turned by its elastic rotation theta = Phi_R eta to first order ([theta x] J - J [theta x]).
     """
     sc = model.spacecraft
     r, C_IG = q[0:3], _dcm(q[3:7])
     points = [(sc.central.mass, r + C_IG @ np.asarray(sc.central.com_G))]
     rots = [(np.asarray(sc.central.inertia_G), C_IG, np.zeros(3))]
+    couplings = []
     for w in sc.wheels:
         k = model.wheel_k[w.name]
         a = np.asarray(w.axis_G)
@@ -118,8 +120,17 @@ def _elements(model: GFrameModel, q: np.ndarray, u: np.ndarray) -> tuple[list, l
             d_A = ms.positions_A[g] + ms.shapes[:, g, 0:3].T @ eta
             points.append((ms.grid_masses[g], origin_I + C_IA @ d_A))
             if app.include_rotation:
-                rots.append((ms.grid_inertias[g], C_IA, ms.shapes[:, g, 3:6].T @ eta_dot))
-    return points, rots
+                J_g, S = ms.grid_inertias[g], _skew(ms.shapes[:, g, 3:6].T @ eta)
+                theta_dot = ms.shapes[:, g, 3:6].T @ eta_dot
+                rots.append((J_g, C_IA, theta_dot))
+                # its material (second moment S about the grid, J = tr(S) I - S) displaced by the linear field
+                # theta x d: velocities Omega_A x (I + [theta x]) d + theta_dot x d, whose energy is that of
+                # (J, Omega_A + theta_dot) plus 1/2 Omega_A^T (J' - J) Omega_A + Omega_A^T S [theta x] theta_dot,
+                # J' the inertia of (I + [theta x]) S (I + [theta x])^T
+                S_g = 0.5 * np.trace(J_g) * np.eye(3) - J_g
+                P = (np.eye(3) + S) @ S_g @ (np.eye(3) + S).T
+                couplings.append((np.trace(P) * np.eye(3) - P - J_g, S_g @ S, C_IA, theta_dot))
+    return points, rots, couplings
 
 
 def _qdot(model: GFrameModel, x: FloatArray) -> FloatArray:
@@ -127,29 +138,35 @@ def _qdot(model: GFrameModel, x: FloatArray) -> FloatArray:
     return np.concatenate([u[0:3], 0.5 * quat_multiply(q[3:7], np.r_[0.0, u[3:6]]), u[6:]])
 
 
-def _kinematics(model: GFrameModel, x: FloatArray) -> tuple[list, list]:
-    """Velocities by complex step: [(m, x_I, v_I)] and [(J_K, C_IK, Omega_K + w_K)]."""
+def _kinematics(model: GFrameModel, x: FloatArray) -> tuple[list, list, list]:
+    """Velocities by complex step: [(m, x_I, v_I)], [(J_K, C_IK, Omega_K + w_K)] and the grids' turned-inertia
+    terms [(A, B, C_IK, Omega_K, theta_dot)]."""
     h = 1e-30
     q, u = x[:model.nq], x[model.nq:]
-    points, rots = _elements(model, q + 1j * h * _qdot(model, x), u)
+    points, rots, couplings = _elements(model, q + 1j * h * _qdot(model, x), u)
     pts = [(m, p.real, p.imag / h) for m, p in points]
-    out = []
-    for J, C, w in rots:
+
+    def rate(C: np.ndarray) -> FloatArray:
         W = C.real.T @ (C.imag / h)  # [Omega_K x] = C_IK^T dC_IK/dt
-        out.append((J, C.real, np.array([W[2, 1], W[0, 2], W[1, 0]]) + w))
-    return pts, out
+        return np.array([W[2, 1], W[0, 2], W[1, 0]])
+
+    out = [(np.real(J), C.real, rate(C) + w) for J, C, w in rots]
+    turned = [(np.real(A), np.real(B), C.real, rate(C), w) for A, B, C, w in couplings]
+    return pts, out, turned
 
 
 def kinetic_energy(model: GFrameModel, x: FloatArray) -> float:
-    pts, rots = _kinematics(model, x)
-    return (sum(0.5 * m * v @ v for m, _, v in pts) + sum(0.5 * Om @ J @ Om for J, _, Om in rots)).real
+    pts, rots, turned = _kinematics(model, x)
+    return (sum(0.5 * m * v @ v for m, _, v in pts) + sum(0.5 * Om @ J @ Om for J, _, Om in rots)
+            + sum(0.5 * Om @ A @ Om + Om @ B @ w for A, B, _, Om, w in turned)).real
 
 
 def momenta(model: GFrameModel, x: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Linear momentum P_I and angular momentum L_I about the inertial origin, from the mass points."""
-    pts, rots = _kinematics(model, x)
+    pts, rots, turned = _kinematics(model, x)
     P = sum(m * v for m, _, v in pts)
-    L = sum(m * np.cross(p, v) for m, p, v in pts) + sum(C @ (J @ Om) for J, C, Om in rots)
+    L = (sum(m * np.cross(p, v) for m, p, v in pts) + sum(C @ (J @ Om) for J, C, Om in rots)
+         + sum(C @ (A @ Om + B @ w) for A, B, C, Om, w in turned))
     return P, L
 
 
@@ -398,9 +415,16 @@ def test_spring_mass_mode_against_hand_model() -> None:
 
 def test_rotational_mode_equals_rigid_disc_on_torsion_spring() -> None:
     """A grid with an axisymmetric inertia and one rotational mode about its symmetry axis is a disc on a
-    torsion spring-damper: the modal route (rotor rate Phi_R eta_dot, inertia not turned) and the joint route
-    (the disc turned by the joint angle) must agree exactly, because an axisymmetric inertia is invariant
-    under that turn.
+    torsion spring-damper. The modal route moves the grid's material by the linear field theta x d (as a
+    linear finite-element model does); the joint route turns the rigid disc exactly. An axisymmetric inertia
+    turned about its axis is unchanged and the first-order terms ([theta x] J - J [theta x], S [theta x]
+    theta_dot) vanish, so the two differ only by the inertia of the stretched material, by hand
+    Q = theta^2 ((tr P) I - P), P = [e_z x] S [e_z x]^T = diag(s_y, s_x, 0), S = tr(J)/2 I - J: for
+    J = diag(0.3, 0.3, 0.5), Q = theta^2 diag(0.25, 0.25, 0.5) in A, in the mass matrix's omega_G block.
+    With the hub turning only by the disc's reaction (rate of the order of the amplitude a) that term's energy
+    is O(a^4): the histories agree to third order in a (halving it quarters the difference relative to a). A
+    spinning hub sees it as the centrifugal softening that linear-elastic models have without geometric
+    stiffening (module docstring).
     """
     J_disc = np.diag([0.3, 0.3, 0.5])
     f, zeta, mass = 1.7, 0.05, 4.0
@@ -412,19 +436,32 @@ def test_rotational_mode_equals_rigid_disc_on_torsion_spring() -> None:
     rigid = GFrameModel(Spacecraft(hub, (RigidAppendage(
         "disc", mass, J_disc, (0, 0, 0), Joint((0.5, 0.2, -0.1), C_GJ, "spring", stiffness=w * w * 0.5,
                                              damping=2 * zeta * w * 0.5)),)))
-    common = {"v_I": (0.1, 0.0, -0.1), "omega_G": (0.2, -0.1, 0.4)}
-    xm = modal.initial_state(**common, eta={"disc": [0.3]}, eta_dot={"disc": [2.0]})
-    xr = rigid.initial_state(**common, theta={"disc": 0.3}, theta_dot={"disc": 2.0})
+    spinning = {"v_I": (0.1, 0.0, -0.1), "omega_G": (0.2, -0.1, 0.4)}
+    xm = modal.initial_state(**spinning, eta={"disc": [0.3]}, eta_dot={"disc": [2.0]})
+    xr = rigid.initial_state(**spinning, theta={"disc": 0.3}, theta_dot={"disc": 2.0})
+    expected = np.zeros((modal.nu, modal.nu))
+    expected[3:6, 3:6] = 0.3**2 * C_GJ @ np.diag([0.25, 0.25, 0.5]) @ C_GJ.T
+    check("rotor mode = disc on spring: M - M vs the stretched material's Q by hand",
+          np.max(np.abs(modal.mass_matrix(xm) - rigid.mass_matrix(xr) - expected)), 1e-13)
     t = np.linspace(0, 8, 5)
-    rm, rr = modal.simulate(xm, 8.0, t_eval=t), rigid.simulate(xr, 8.0, t_eval=t)
-    check("rotor mode = disc on spring: |M - M|", np.max(np.abs(modal.mass_matrix(xm) - rigid.mass_matrix(xr))),
-          1e-13)
-    for a, b in zip(rm.x, rr.x, strict=True):
-        sa, sb = modal.unpack(a), rigid.unpack(b)
-        check("rotor mode = disc on spring: |r_I| m", np.linalg.norm(sa.r_I - sb.r_I), 1e-10)
-        check("rotor mode = disc on spring: attitude rad", quat_error_angle(sa.q_IG, sb.q_IG), 1e-10)
-        check("rotor mode = disc on spring: eta - theta", abs(sa.eta["disc"][0] - sb.theta["disc"]), 1e-10)
-        check("rotor mode = disc on spring: omega_G rad/s", np.linalg.norm(sa.omega_G - sb.omega_G), 1e-10)
+    errors = []
+    for amplitude in (1e-3, 5e-4):
+        xm = modal.initial_state(v_I=(0.1, 0.0, -0.1), eta={"disc": [0.3 * amplitude]},
+                                 eta_dot={"disc": [2.0 * amplitude]})
+        xr = rigid.initial_state(v_I=(0.1, 0.0, -0.1), theta={"disc": 0.3 * amplitude},
+                                 theta_dot={"disc": 2.0 * amplitude})
+        rm, rr = modal.simulate(xm, 8.0, t_eval=t), rigid.simulate(xr, 8.0, t_eval=t)
+        error = 0.0
+        for a, b in zip(rm.x, rr.x, strict=True):
+            sa, sb = modal.unpack(a), rigid.unpack(b)
+            check("rotor mode = disc on spring: |r_I| m", np.linalg.norm(sa.r_I - sb.r_I), 1e-12)
+            check("rotor mode = disc on spring: attitude rad", quat_error_angle(sa.q_IG, sb.q_IG), 1e-12)
+            check("rotor mode = disc on spring: omega_G rad/s", np.linalg.norm(sa.omega_G - sb.omega_G), 1e-12)
+            error = max(error, abs(sa.eta["disc"][0] - sb.theta["disc"]) / amplitude)
+        errors.append(error)
+    check("rotor mode = disc on spring: (eta - theta) / amplitude", errors[0], 1e-9)
+    check("... third order: halving the amplitude quarters it relative to the amplitude (ratio - 4)",
+          abs(errors[0] / errors[1] - 4.0), 0.05)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -462,7 +499,7 @@ def test_mass_matrix_is_kinetic_energy_hessian(kitchen: tuple[GFrameModel, Float
     check("M_G independent of attitude (rel)",
           np.max(np.abs(model.mass_matrix(x, "G") - model.mass_matrix(y, "G"))) / np.max(M), 1e-13)
     # mass properties from the mass points
-    pts, _ = _kinematics(model, x)
+    pts, _, _ = _kinematics(model, x)
     m_tot = sum(m for m, _, _ in pts)
     C_IG = quat_to_matrix(x[3:7])
     com_G = C_IG.T @ (sum(m * p for m, p, _ in pts) / m_tot - x[0:3])

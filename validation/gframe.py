@@ -45,9 +45,22 @@ A, whose origin is p_G in G and whose rotation relative to G is about the fixed 
 
       T_rot = 1/2 (Omega_K + w_K)^T J_K (Omega_K + w_K),   Omega_K = C_KG (omega_G + n_G theta_dot).
 
-  This is exactly a gyrostat. For a momentum wheel (axisymmetric about its spin axis) it is exact; for a grid
-  it is the first-order treatment of linear elasticity: the grid turns with Phi_R eta_dot, but the rotation
-  of its inertia tensor by the small angle Phi_R eta (a term of second order in eta) is left out.
+  This is exactly a gyrostat. For a momentum wheel (axisymmetric about its spin axis) it is exact.
+
+* a **grid's rotary inertia** J (3x3, about the grid, in A) with its elastic rotation theta = Phi_R eta: the
+  grid's material, of second moment S = tr(J)/2 I - J about the grid (so that J = tr(S) I - S), moves by the
+  linear field d -> (I + [theta x]) d of linear finite elements, with velocity Omega_K x (I + [theta x]) d +
+  theta_dot x d. Its kinetic energy is the rotational element's above with w_K = Phi_R eta_dot plus
+
+      T_turn = 1/2 Omega_K^T (J(theta) - J) Omega_K + Omega_K^T S [theta x] theta_dot,
+
+  J(theta) = tr(P) I - P, P = (I + [theta x]) S (I + [theta x])^T = S + [theta x] S + S [theta x]^T + [theta x] S
+  [theta x]^T: J(theta) - J = ([theta x] J - J [theta x]) + Q(theta), the inertia turned to first order and
+  that of the stretched material [theta x] S [theta x]^T (second order, as the translations' exact quadratic
+  terms). The coupling term S [theta x] theta_dot is the gyroscopic coupling of the grid's rotation rates in a
+  turning frame. Both are evaluated from J and Phi_R directly (:class:`_Block`): M and h gain the terms
+  linear and quadratic in eta of 1/2 u^T M_rot(eta) u (Lagrange's equations for eta, Euler-Poincare for the
+  carrier's rotation with H = dT/dOmega_K).
 
 Equations of motion (virtual power, Kane/Jourdain form)
 -------------------------------------------------------
@@ -78,16 +91,19 @@ What is in and what is left out
 In: the full geometrically non-linear rigid motion of every body (large rotations of G and of the joints,
 all centrifugal, Coriolis and gyroscopic terms), the exact inertia coupling of the linear elastic
 translations (M depends on eta: the quadratic eta terms of M_omega_omega and the linear ones of the
-couplings are kept), grid rotational inertia to first order (above), modal damping, joint springs, wheels.
+couplings are kept), the grids' rotary inertia moved by the linear field of their rotations (above), modal
+damping, joint springs, wheels.
 Out: geometric (centrifugal) stiffening - the second-order strain terms that would add a velocity- and
-load-dependent stiffness - so a spinning appendage is too soft, as in any linear-elastic FFRF model;
-the rotation of a grid's inertia tensor by its elastic rotation (second order in eta); elastic forces
+load-dependent stiffness - so a spinning appendage is too soft, as in any linear-elastic FFRF model (a grid's
+material moved by the linear field theta x d, rather than turned, adds to that softening); elastic forces
 other than the modal K eta (no K coupling between modes); loads on the appendages; gravity.
 
-exudyn's ObjectFFRFreducedOrder holds translational DOF of the grids only, with the mode shapes'
-translations and a mass matrix from the lumped grid masses. ``ModalAppendage(include_rotation=False)`` (or
-:func:`translational_only`) drops the grid rotational inertias and the rotational mode components to
-compare like with like; the stiffness stays omega^2 mu in either case. The mode shapes are taken as
+exudyn's ObjectFFRFreducedOrder holds translational DOF of points only; the library represents each grid's
+rotary inertia by offset point masses that follow the grid's rotation (ggncs_mb.flexible.point_masses), the
+same linear field, reached another way: this module does not use those points. ``ModalAppendage(
+include_rotation=False)`` (or :func:`translational_only`) drops the grid rotational inertias and the
+rotational mode components, as the former translational-only FFRF body did; the stiffness stays omega^2 mu
+in either case. The mode shapes are taken as
 cantilevered at the interface (A moves with the joint); a free-free mode set must have its rigid-body modes
 removed first. :func:`modal_mass_check` shows how far Phi^T M_lumped Phi is from diag(mu) (a NASTRAN
 generalized mass from a coupled mass matrix is not the lumped one).
@@ -516,6 +532,32 @@ class _Block:
         self.L_template = template
         self.JE = np.einsum("kab,kbc->ac", J_list, E_list)  # (3, ncol)
         self.M_rot = np.einsum("kac,kab,kbd->cd", E_list, J_list, E_list)  # (ncol, ncol)
+        # The material of a grid moves with its elastic rotation theta = Phi_R eta by the linear field theta x d
+        # (see the module docstring): T_rot = 1/2 u~^T M_rot(eta) u~, H = JE(eta) u~ with
+        #   M_rot(eta) = M_rot + sum_i eta_i M_rot1[i] + sum_ij eta_i eta_j M_rot2[i, j], JE(eta) likewise,
+        # from A_i = [r_i x] J - J [r_i x] (the inertia turned, first order), B_i = S [r_i x] (the coupling of
+        # Omega_K and theta_dot), Q_ij (the inertia of [r_i x] S [r_j x]^T), S = tr(J)/2 I - J the grid's second
+        # moment, r_i = Phi_R e_i (the E columns of the modes); E_K = E with those columns zeroed gives Omega_K,
+        # E_m = E - E_K the grid's rate Phi_R eta_dot.
+        self.turning = Phi_T is not None and len(self.modal_local) > 0 and bool(np.any(J_list))
+        if self.turning:
+            r = np.transpose(E_list[:, :, self.modal_local], (0, 2, 1))  # (K, n_e, 3)
+            R = skew(r)  # (K, n_e, 3, 3)
+            S_list = 0.5 * np.trace(J_list, axis1=1, axis2=2)[:, None, None] * _EYE3 - J_list
+            A = R @ J_list[:, None] - J_list[:, None] @ R
+            B = S_list[:, None] @ R
+            P = np.einsum("kiab,kbc,kjdc->kijad", R, S_list, R)  # [r_i x] S [r_j x]^T
+            P = 0.5 * (P + np.transpose(P, (0, 2, 1, 3, 4)))
+            Q = np.trace(P, axis1=3, axis2=4)[..., None, None] * _EYE3 - P  # (K, n_e, n_e, 3, 3)
+            E_K = E_list.copy()
+            E_K[:, :, self.modal_local] = 0.0
+            E_m = E_list - E_K
+            self.JE1 = np.einsum("kiab,kbc->iac", A, E_K) + np.einsum("kiab,kbc->iac", B, E_m)  # (n_e, 3, ncol)
+            self.JE2 = np.einsum("kijab,kbc->ijac", Q, E_K)  # (n_e, n_e, 3, ncol)
+            coupling = np.einsum("kac,kiab,kbd->icd", E_K, B, E_m)
+            self.M_rot1 = (np.einsum("kac,kiab,kbd->icd", E_K, A, E_K) + coupling
+                           + np.transpose(coupling, (0, 2, 1)))  # (n_e, ncol, ncol)
+            self.M_rot2 = np.einsum("kac,kijab,kbd->ijcd", E_K, Q, E_K)  # (n_e, n_e, ncol, ncol)
 
 
 class GFrameModel:
@@ -722,7 +764,15 @@ class GFrameModel:
                 L[:, 0, 6], L[:, 1, 6] = -d[:, 1], d[:, 0]
             L = L.reshape(3 * b.N, b.ncol)
             Lm = b.m3 * L
-            M_t = Lm.T @ L + b.M_rot
+            M_rot, JE = b.M_rot, b.JE
+            if b.turning:
+                eta_b = q[1 + b.cols[b.modal_local]]
+                # M_rot2 and JE2 are symmetric in (i, j): sum_j eta_j X2[i, j] = tensordot(eta, X2, 1)
+                M2_eta = np.tensordot(eta_b, b.M_rot2, axes=1)  # (n_e, ncol, ncol)
+                M_rot = M_rot + np.tensordot(eta_b, b.M_rot1 + M2_eta, axes=1)
+                JE = JE + np.tensordot(eta_b, b.JE1 + np.tensordot(eta_b, b.JE2, axes=1), axes=1)
+                dM_deta = b.M_rot1 + 2.0 * M2_eta  # dM_rot/deta_i
+            M_t = Lm.T @ L + M_rot
             M[b.ix] += D.T @ M_t @ D
             if not velocity_terms:
                 continue
@@ -741,10 +791,15 @@ class GFrameModel:
             a_v = a_v + 2.0 * (s_dot @ W.T)
             h_t = Lm.T @ a_v.reshape(-1)
             # rotational inertias
-            H = b.JE @ u_t
+            H = JE @ u_t
             if b.has_joint:
                 alpha_v = thd * (_EZ_CROSS_T @ omega_K)  # = theta_dot omega x e_z
-                h_t += b.JE.T @ alpha_v
+                h_t += JE.T @ alpha_v
+            if b.turning:  # E^T dJ/dt nu on every column, and -dT_rot/deta on the modal ones
+                eta_dot_b = u_t[b.modal_local]
+                M1u = dM_deta @ u_t  # (n_e, ncol)
+                h_t += eta_dot_b @ M1u
+                h_t[b.modal_local] -= 0.5 * (M1u @ u_t)
             gyro = W @ H + (_EZ_CROSS @ H) * thd  # Omega_K x H
             h_t[3:6] += gyro
             if b.has_joint:
