@@ -173,6 +173,9 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
                               "by up to "
                               f"{np.max(np.abs(f_rot[elastic] - f_ref[elastic]) / f_ref[elastic]):.2%}"))
     data["frequencies"] = (f_exu[: len(f_ref)], f_ref, f_rot)
+    cantilever = cantilever_frequencies(built, model, x0)
+    if cantilever is not None:
+        results.append(cantilever)
 
     recorder = MemoryRecorder()
     Simulation(built).run(recorder, progress=False)
@@ -208,6 +211,43 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
         results.append(Comparison("energy balance (reference)", abs((e_ref[1] - e_ref[0]) - w_ref) / abs(w_ref), 1e-6,
                                   "the same balance of the G-frame run"))
     return results, data
+
+
+def cantilever_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
+    """Row "coupled frequencies vs the mode set's cantilever frequencies / NASTRAN": every flexible
+    appendage of the first spacecraft clamped at its frame (exudyn: all coordinates but the modal ones
+    held, through ComputeODE2Eigenvalues' constrainedCoordinates, joints then ignored; the reference: its
+    mass and stiffness matrices at rest restricted to the modal rows) against the frequencies of the mode
+    sets themselves, which the finite-element eigen-solve (NASTRAN's or the project's own) found with the
+    grids' rotary inertia: 1e-6 relative. None without flexible appendages."""
+    sc = built.spacecraft[0]
+    flexible = [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]
+    if not flexible:
+        return None
+    mbs = built.mbs
+    modal = set()
+    for app in flexible:
+        start = int(mbs.GetNodeODE2Index(app.modal_node))
+        modal.update(range(start, start + app.modeset.n_modes))
+    size = int(mbs.systemData.ODE2Size())
+    held = [k for k in range(size) if k not in modal]
+    values = np.asarray(mbs.ComputeODE2Eigenvalues(constrainedCoordinates=held, computeComplexEigenvalues=False,
+                                                   useAbsoluteValues=True)[0])
+    f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
+    M, K = model.mass_matrix(x0), model.stiffness_matrix()
+    f_ref = []
+    for app in flexible:
+        rows = np.arange(6 + model.mode_slices[app.name].start, 6 + model.mode_slices[app.name].stop)
+        lam = np.linalg.eigvals(np.linalg.solve(M[np.ix_(rows, rows)], K[np.ix_(rows, rows)])).real
+        f_ref.append(np.sqrt(np.abs(lam)) / (2 * np.pi))
+    f_ref = np.sort(np.concatenate(f_ref))
+    f_fem = np.sort(np.concatenate([app.modeset.frequencies_hz for app in flexible]))
+    error = float(max(np.max(np.abs(f_exu - f_fem) / f_fem), np.max(np.abs(f_ref - f_fem) / f_fem)))
+    sources = sorted({app.modeset.source.split(",")[0] or app.modeset.name for app in flexible})
+    return Comparison("coupled frequencies vs the mode set's cantilever frequencies / NASTRAN", error, 1e-6,
+                      f"{f_fem.size} modes of {len(flexible)} appendage(s) clamped at their frames, exudyn and "
+                      f"the reference against the mode sets' ({'; '.join(sources)}), "
+                      f"{f_fem.min():.4g}-{f_fem.max():.4g} Hz")
 
 
 def moving_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
@@ -323,6 +363,9 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     frequencies = moving_frequencies(built, model, x0)  # exudyn projects its joint constraints out
     if frequencies is not None:
         results.append(frequencies)
+    cantilever = cantilever_frequencies(built, model, x0)
+    if cantilever is not None:
+        results.append(cantilever)
 
     step = scenario.simulation.step_s or scenario.simulation.output_step_s
     order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this" if sc.jointed

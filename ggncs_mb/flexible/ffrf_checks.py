@@ -1,10 +1,13 @@
-"""What exudyn's translational FFRF body leaves out of a mode set, in numbers (no exudyn).
+"""What exudyn's translational FFRF body represents of a mode set, and what it would lose without
+the grids' rotary inertia, in numbers (no exudyn).
 
-ObjectFFRFreducedOrder holds the grids' translations only. Its modal mass is Psi_T^T M_T Psi_T (the
-lumped grid masses and the translational mode components); the grids' rotational inertias and the
-rotational mode components are dropped. The builder keeps the mode set's modal stiffness
-omega^2 mu, so the cantilevered frequencies of the FFRF body are those of the generalized problem
-diag(omega^2 mu) x = lambda (Psi_T^T M_T Psi_T) x.
+ObjectFFRFreducedOrder holds translations of points only. The builder gives it the grids and, for
+each grid's rotary inertia, offset points that follow the grid's rotation
+(:mod:`ggncs_mb.flexible.point_masses`): its modal mass Psi^T M Psi is then the mode set's
+generalized mass and, with the modal stiffness omega^2 mu, its cantilevered frequencies are those of
+diag(omega^2 mu) x = lambda (Psi^T M Psi) x, the mode set's own. Without the offset points (the former
+translational-only body, ``rotary_inertia="left_out"``) the modal mass would be Psi_T^T M_T Psi_T
+(grid masses and translational components only) and the modes too stiff.
 """
 
 from __future__ import annotations
@@ -15,13 +18,18 @@ import numpy as np
 from scipy.linalg import eigh
 
 from .modeset import ModeSet
+from .point_masses import point_masses
 
 
 @dataclass(frozen=True)
 class DroppedTerms:
     rotational_inertia_share: float  # of the trace of the appendage's inertia about the interface
     generalized_mass_share: np.ndarray  # (n_modes,) of each mode's generalized mass carried by rotations
-    ffrf_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as the FFRF body has them
+    ffrf_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as a translational-only FFRF body would have them
+    point_mass_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as the FFRF body with offset points has them
+    modal_mass_error: float  # max |Psi^T M Psi - diag(mu)| / max mu of the FFRF body's points
+    grids_with_rotary_inertia: int
+    n_points: int  # the FFRF body's points: grids and offset points
 
 
 def dropped_terms(modeset: ModeSet) -> DroppedTerms:
@@ -38,16 +46,30 @@ def dropped_terms(modeset: ModeSet) -> DroppedTerms:
     share = np.diag(m_rot) / np.maximum(np.diag(m_trans) + np.diag(m_rot), 1e-300)
     stiffness = np.diag(modeset.omega**2 * modeset.generalized_masses)
     lam = eigh(stiffness, m_trans, eigvals_only=True)
+    points = point_masses(modeset)
+    m_points = points.modal_mass()
+    lam_points = eigh(stiffness, m_points, eigvals_only=True)
+    mu = modeset.generalized_masses
     return DroppedTerms(float(np.trace(rotational) / total) if total > 0 else 0.0, share,
-                        np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi))
+                        np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi),
+                        np.sqrt(np.clip(lam_points, 0.0, None)) / (2 * np.pi),
+                        float(np.max(np.abs(m_points - np.diag(mu))) / np.max(mu)) if len(mu) else 0.0,
+                        int(np.count_nonzero(np.any(modeset.grid_inertias != 0.0, axis=(1, 2)))), points.n_points)
 
 
 def format_dropped_terms(modeset: ModeSet) -> str:
     d = dropped_terms(modeset)
-    lines = ["what the translational FFRF body in exudyn leaves out:",
-             f"  grid rotational inertia: {100 * d.rotational_inertia_share:.3f} % of the inertia about the interface",
-             "  mode   f [Hz]   f FFRF [Hz]   shift    rotational share of the generalized mass"]
-    for k, (f, g, s) in enumerate(zip(modeset.frequencies_hz, d.ffrf_frequencies_hz, d.generalized_mass_share,
-                                      strict=True)):
-        lines.append(f"  {k + 1:4d} {f:9.4f} {g:12.4f} {100 * (g - f) / f if f else 0.0:+8.3f} % {100 * s:10.3f} %")
+    lines = ["what the FFRF body in exudyn represents (and what it would leave out without offset points):",
+             f"  grid rotational inertia: {100 * d.rotational_inertia_share:.3f} % of the inertia about the interface, "
+             f"on {d.grids_with_rotary_inertia} grids,",
+             f"    held by {d.n_points - modeset.n_grids} offset points beside the {modeset.n_grids} grids "
+             "(no added degrees of freedom)",
+             f"  modal mass of the points vs the generalized masses: {d.modal_mass_error:.2e} (relative)",
+             "  left out: the static moment of offset CONM2 masses (the importer moves them to their grid)",
+             "  mode   f [Hz]   f FFRF [Hz]   shift    rotational share of the generalized mass   "
+             "f without rotary inertia [Hz]"]
+    for k, (f, p, g, s) in enumerate(zip(modeset.frequencies_hz, d.point_mass_frequencies_hz, d.ffrf_frequencies_hz,
+                                         d.generalized_mass_share, strict=True)):
+        lines.append(f"  {k + 1:4d} {f:9.4f} {p:12.4f} {100 * (p - f) / f if f else 0.0:+8.3f} % {100 * s:10.3f} %"
+                     f"{g:30.4f}")
     return "\n".join(lines)
