@@ -109,9 +109,10 @@ def test_validate_the_seed_example_against_the_g_frame_reference(tmp_path, capsy
     assert main(["validate", str(root / "scenarios" / "flexible_satellite.toml"), "--duration", "2",
                  "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert out.count("pass ") == 6 and "FAIL" not in out
+    assert out.count("pass ") == 7 and "FAIL" not in out
     report = (tmp_path / "validation_report.md").read_text()
     assert "| coupled eigenfrequencies |" in report and (tmp_path / "validate_omega.png").exists()
+    assert "| coupled frequencies vs the mode set's cantilever frequencies / NASTRAN |" in report
 
 
 def test_modes_command(capsys):

@@ -2,12 +2,14 @@
 exudyn), at many instants at once (the run derives them per batch of output samples).
 
 From the central body's state (v, omega in its node frame B) and the modal coordinates of each
-flexible appendage, with the data the builder used (grid positions x_n and translational mode shapes
-Psi_in in B, lumped grid masses m_n, modal stiffness and damping):
+flexible appendage, with the data the builder used (the FFRF body's points n: the grids and the offset
+points that hold their rotary inertia, :mod:`ggncs_mb.flexible.point_masses`; positions x_n and
+translational mode shapes Psi_in in B, point masses m_n, modal stiffness and damping):
 
 - kinetic energy: 1/2 m v^2 + 1/2 omega.J omega of the central body; 1/2 m |v + omega x c|^2 +
   1/2 omega.J_c omega of each rigid appendage; 1/2 sum_n m_n |v + omega x (x_n + u_n) + u_n'|^2 over
-  the grids of each flexible appendage (u = Psi eta, the translational model the FFRF body uses);
+  the points of each flexible appendage (u = Psi eta, the model the FFRF body uses; the offset points make
+  it the grids' translations and, through the linear field of their rotations, their rotary inertia);
 - elastic energy 1/2 sum k_i eta_i^2; elastic power -sum k_i eta_i eta_i'; damping power
   -sum d_i eta_i'^2; external power torque_B . omega_B + force . v.
 The power balance: d(T)/dt = P_external + P_elastic + P_damping, i.e. d(T + V)/dt = P_external + P_damping.
@@ -76,9 +78,9 @@ class ModalInvariants:
 
 @dataclass(frozen=True)
 class FlexiblePart:
-    grid_masses: FloatArray  # (N,)
-    positions_B: FloatArray  # (N, 3)
-    shapes_B: FloatArray  # (m, N, 3)
+    grid_masses: FloatArray  # (P,) the FFRF body's point masses (grids and offset points)
+    positions_B: FloatArray  # (P, 3)
+    shapes_B: FloatArray  # (m, P, 3)
     stiffness: FloatArray  # (m,)
     damping: FloatArray  # (m,)
 
@@ -194,8 +196,8 @@ def mass_properties(rigid: list[RigidPart], flexible: list[tuple[FlexiblePart, F
     """Total mass (kg), centre of mass (K, 3; m, node frame) and inertia about it (K, 3, 3; kg m^2)
     of the deformed system at K instants.
 
-    ``flexible`` pairs each part with its (K, m) modal coordinates; the grids sit at x_k + Psi eta
-    (the translational model the FFRF body holds, so no grid rotational inertia).
+    ``flexible`` pairs each part with its (K, m) modal coordinates; the points sit at x_k + Psi eta
+    (the model the FFRF body holds, the grids' rotary inertia in its offset points).
     """
     mass, first, second, own = moments(rigid, flexible)
     com, inertia = about_centre(mass, first, second, own)
