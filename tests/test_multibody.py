@@ -113,9 +113,10 @@ def test_validate_the_seed_example_against_the_g_frame_reference(tmp_path, capsy
     assert main(["validate", str(root / "scenarios" / "flexible_satellite.toml"), "--duration", "2",
                  "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert out.count("pass ") == 6 and "FAIL" not in out
+    assert out.count("pass ") == 7 and "FAIL" not in out
     report = (tmp_path / "validation_report.md").read_text()
     assert "| coupled eigenfrequencies |" in report and (tmp_path / "validate_omega.png").exists()
+    assert "| coupled frequencies vs the mode set's cantilever frequencies / NASTRAN |" in report
 
 
 def _mode_lines(text: str) -> dict[int, str]:
@@ -454,7 +455,7 @@ def test_system_mass_properties_follow_the_deformation(tmp_path):
 
     scenario = flexible_satellite(tmp_path, duration=3.0)
     _built, rec = run_in_memory(scenario)
-    model = GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = GFrameModel(reference_spacecraft(scenario))
     ref = model.simulate(model.initial_state(), 3.0, t_eval=rec.t)
     props = model.mass_properties(ref.x[-1])
     np.testing.assert_allclose(rec["sat/system_com_G"][-1], props["com_G"], atol=1e-9)
