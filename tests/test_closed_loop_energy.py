@@ -46,12 +46,39 @@ def test_energy_balance_of_the_flexible_slew_in_closed_loop():
     torque_B, omega_B = rec["flexsat/torque_actuators_B"], rec["flexsat/omega_B"]
     per_period = round(gnc_period / scenario.simulation.output_step_s)
     assert per_period == 10 and (len(t) - 1) % per_period == 0
+    work = _work_per_hold_period(t, power, torque_B, omega_B, per_period)
+    scale = max(abs(work), float(np.max(np.abs(energy - energy[0]))))
+    assert abs((energy[-1] - energy[0]) - work) / scale <= 1e-6, (energy[-1] - energy[0], work)
+    assert abs(work) > 0.5  # J: the slew did work (a run with no motion would pass trivially)
+
+
+def _work_per_hold_period(t, power, torque_B, omega_B, per_period):
+    """W from samples of a power whose actuator torque is held over ``per_period`` samples (see the
+    test above): Simpson per period, the last sample of a period taken with that period's torque."""
     work = 0.0
     for k in range(0, len(t) - 1, per_period):
         end = k + per_period
         p = power[k:end + 1].copy()
         p[-1] -= float((torque_B[end] - torque_B[k]) @ omega_B[end])
         work += simpson(p, x=t[k:end + 1])
+    return work
+
+
+def test_energy_balance_of_a_wheeled_spacecraft_slewing_on_a_torquer():
+    """The kinematic-tree build: a rigid hub with four free-spinning wheels (a pyramid at 400-1000
+    rpm) slewing 20 deg on a torquer at 10 Hz in free space. d(T + V_joints)/dt = P_external +
+    P_joints; measured agreement 5e-12 of the work, bound 1e-6 as above (RK44 at 10 ms holds the
+    tree's energy to ~1e-12 without loads). Before the fix P_external was zero here."""
+    from tests.test_closed_loop import HUB, IDEAL_SENSORS, PYRAMID, free_flyer, slew_gnc
+
+    vehicle = {"body": HUB, "wheels": PYRAMID, "sensors": IDEAL_SENSORS,
+               "actuators": [{"type": "torquer", "name": "tq", "rate_hz": 10.0}]}
+    _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, slew_gnc(), duration=20.0, step=0.01,
+                                                         output=0.01)))
+    t = rec.t
+    energy = rec["sc/kinetic_energy"][:, 0] + rec["sc/joint_spring_energy"][:, 0]
+    power = rec["sc/power_external"][:, 0] + rec["sc/power_joints"][:, 0]
+    work = _work_per_hold_period(t, power, rec["sc/torque_actuators_B"], rec["sc/omega_B"], 10)
     scale = max(abs(work), float(np.max(np.abs(energy - energy[0]))))
     assert abs((energy[-1] - energy[0]) - work) / scale <= 1e-6, (energy[-1] - energy[0], work)
-    assert abs(work) > 0.5  # J: the slew did work (a run with no motion would pass trivially)
+    assert scale > 0.1  # J: the slew did work (0.32 J of kinetic energy at its peak)
