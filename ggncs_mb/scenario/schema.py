@@ -856,6 +856,10 @@ def _environment_problems(scenario: Scenario) -> list[str]:
     problems = []
     ephemeris = env.ephemeris or ("low_order" if planet.name == "earth" else "de421")
     needs_sun = env.solar_radiation.pressure or "sun" in env.third_body.bodies
+    # a Sun sensor or Sun pointing about a body with no place for the Sun would never see it
+    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for vehicle in scenario.vehicles.values()
+                                 for sensor in vehicle.sensors) or any(
+        mode.guidance == "sun" for sc in scenario.spacecraft if sc.gnc is not None for mode in sc.gnc.modes)
     if ephemeris == "low_order":
         if planet.name != "earth" and (needs_sun or env.third_body.bodies):
             problems.append("environment.ephemeris: the low-order Sun and Moon are geocentric; use 'de421' about "
@@ -865,8 +869,8 @@ def _environment_problems(scenario: Scenario) -> list[str]:
             problems.append(f"environment.third_body.bodies: the low-order ephemeris has the Sun and the Moon only, "
                             f"not {', '.join(others)}; use ephemeris = 'de421'")
     elif needs_sun and planet.ephemeris_name is None:
-        problems.append("central_body.custom.ephemeris_body: needed to place the Sun (and third bodies) relative "
-                        "to a custom body")
+        problems.append("central_body.custom.ephemeris_body: needed to place the Sun (for radiation pressure, "
+                        "third bodies, Sun sensors and Sun pointing) relative to a custom body")
     orbit_plots = [p for p in scenario.outputs.plots if p in ("ground_track", "orbital_elements", "energy", "altitude")]
     if env.gravity.model == "none" and orbit_plots:
         problems.append(f"outputs.plots: {', '.join(orbit_plots)} describe an orbit, and the central gravity is "
