@@ -139,7 +139,8 @@ class AtmosphereSection(Section):
     f107a_sfu: float = Field(150.0, gt=0.0, description="nrlmsis: 81-day mean F10.7")
     ap: list[float] = Field([4.0], description="nrlmsis: daily Ap, or the model's 7-value Ap history")
     nrlmsis_version: Literal[2.0, 2.1] = 2.1
-    rho0_kg_m3: float | None = Field(None, gt=0.0, description="exponential: density at h0 (default: the body's)")
+    rho0_kg_m3: float | None = Field(None, gt=0.0, description="exponential: density at h0 (default: the body's; "
+                                     "the Earth's with neither this nor scale_height_km: Vallado's bands, 0-1000 km)")
     h0_km: float = 0.0
     scale_height_km: float | None = Field(None, gt=0.0)
     table: Literal["mars_gram_nominal", "earth_gram_nominal"] | None = Field(
