@@ -237,12 +237,12 @@ def cmd_env(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if args.figure == "sun":
         year = args.year or 2001
+        if args.ephemeris == "de421" and not 1900 <= year <= 2050:
+            raise UserError(f"--year: DE421 covers 1900-2050, got {year}")
         path, seasons = figures.sun_year(year, out / f"sun_{year}.png")
         if args.ephemeris == "de421":
             from .environment.ephemerides import seasons_de421
 
-            if not 1900 <= year <= 2050:
-                raise UserError(f"--year: DE421 covers 1900-2050, got {year}")
             precise = {name: figures.tt_jd_to_utc(jd) for name, jd in seasons_de421(year).items()}
             print(f"{'':18s} {'DE421, apparent place':23s} {'low-order series':23s} low-order - DE421")
             for name, when in seasons.items():
