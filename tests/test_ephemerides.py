@@ -238,3 +238,6 @@ def test_env_sun_de421_prints_the_2001_seasons_to_the_second(tmp_path, capsys):
         reference = jd_tt_to_utc(brentq(offset, low[name] - 1.0, low[name] + 1.0, xtol=1e-9))
         assert abs((precise - reference).total_seconds()) <= 2, (name, precise, reference)
         assert abs((low_order - precise).total_seconds()) < 15 * 60
+    # DE421 spans 1900-2050: a year outside is refused (exit 2), with nothing written
+    assert main(["env", "sun", "--year", "2100", "--ephemeris", "de421", "-o", str(tmp_path / "late")]) == 2
+    assert not (tmp_path / "late").exists()
