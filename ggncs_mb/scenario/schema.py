@@ -147,7 +147,8 @@ class AtmosphereSection(Section):
     f107a_sfu: float = Field(150.0, gt=0.0, description="nrlmsis: 81-day mean F10.7")
     ap: list[float] = Field([4.0], description="nrlmsis: daily Ap, or the model's 7-value Ap history")
     nrlmsis_version: Literal[2.0, 2.1] = 2.1
-    rho0_kg_m3: float | None = Field(None, gt=0.0, description="exponential: density at h0 (default: the body's)")
+    rho0_kg_m3: float | None = Field(None, gt=0.0, description="exponential: density at h0 (default: the body's; "
+                                     "the Earth's with neither this nor scale_height_km: Vallado's bands, 0-1000 km)")
     h0_km: float = 0.0
     scale_height_km: float | None = Field(None, gt=0.0)
     table: Literal["mars_gram_nominal", "earth_gram_nominal"] | None = Field(
@@ -901,6 +902,10 @@ def _environment_problems(scenario: Scenario) -> list[str]:
     problems = []
     ephemeris = env.ephemeris or ("low_order" if planet.name == "earth" else "de421")
     needs_sun = env.solar_radiation.pressure or "sun" in env.third_body.bodies
+    # a Sun sensor or Sun pointing about a body with no place for the Sun would never see it
+    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for vehicle in scenario.vehicles.values()
+                                 for sensor in vehicle.sensors) or any(
+        mode.guidance == "sun" for sc in scenario.spacecraft if sc.gnc is not None for mode in sc.gnc.modes)
     if ephemeris == "low_order":
         if planet.name != "earth" and (needs_sun or env.third_body.bodies):
             problems.append("environment.ephemeris: the low-order Sun and Moon are geocentric; use 'de421' about "
@@ -910,8 +915,8 @@ def _environment_problems(scenario: Scenario) -> list[str]:
             problems.append(f"environment.third_body.bodies: the low-order ephemeris has the Sun and the Moon only, "
                             f"not {', '.join(others)}; use ephemeris = 'de421'")
     elif needs_sun and planet.ephemeris_name is None:
-        problems.append("central_body.custom.ephemeris_body: needed to place the Sun (and third bodies) relative "
-                        "to a custom body")
+        problems.append("central_body.custom.ephemeris_body: needed to place the Sun (for radiation pressure, "
+                        "third bodies, Sun sensors and Sun pointing) relative to a custom body")
     orbit_plots = [p for p in scenario.outputs.plots if p in ("ground_track", "orbital_elements", "energy", "altitude")]
     every_plot = list(scenario.outputs.plots) == list(PLOT_NAMES)  # the default: those with data, the rest named
     if env.gravity.model == "none" and orbit_plots and not every_plot:
