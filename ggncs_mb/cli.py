@@ -60,6 +60,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"results: {outcome.results_path}")
     for path in outcome.plot_paths:
         print(f"plot:    {path}")
+    for name, why in outcome.plots_skipped.items():
+        print(f"plot skipped: {name}: {why}")
     if outcome.csv_path:
         print(f"csv:     {outcome.csv_path}")
     return 0 if s.status == "completed" else EXIT_INTERRUPTED
@@ -207,13 +209,20 @@ def environment_lines(scenario) -> list[str]:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     results = _load_results(args.results)
-    from .post.plots import PLOTTERS, make_plots
+    from .post.plots import PLOTTERS, PlotUnavailableError, make_plots
 
     unknown = [n for n in (args.only or []) if n not in PLOTTERS]
     if unknown:
         raise UserError(f"--only: unknown plot {', '.join(unknown)}; known: {', '.join(PLOTTERS)}")
     out_dir = Path(args.output) if args.output else Path(args.results).parent
-    for path in make_plots(results, out_dir, args.only):
+    skipped: dict[str, str] = {}
+    try:  # without --only: the scenario's plot list, leaving out (and naming) those without data
+        paths = make_plots(results, out_dir, args.only, skipped=skipped, strict=bool(args.only))
+    except PlotUnavailableError as exc:
+        raise UserError(f"{args.results}: {exc}") from None
+    for name, why in skipped.items():
+        print(f"plot skipped: {name}: {why}")
+    for path in paths:
         print(f"plot: {path}")
     return 0
 
@@ -298,6 +307,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from .scenario.schema import PLOT_NAMES
+
     p = argparse.ArgumentParser(prog="ggncs", description="Spacecraft GNC simulation with multi-body dynamics "
                                 "on exudyn. Scenarios are TOML files; results are HDF5.")
     from . import __version__
@@ -323,7 +334,9 @@ def parser() -> argparse.ArgumentParser:
                           description="Draw PNG plots from a results file (no simulation is re-run).")
     plot.add_argument("results", help="results file (.h5) written by 'ggncs run'")
     plot.add_argument("-o", "--output", metavar="DIR", help="output folder (default: beside the results)")
-    plot.add_argument("--only", nargs="+", metavar="PLOT", help="ground_track, orbital_elements, energy, attitude")
+    plot.add_argument("--only", nargs="+", metavar="PLOT",
+                      help=f"draw these plots (default: the scenario's outputs.plots, those with data): "
+                           f"{', '.join(PLOT_NAMES)}")
     plot.set_defaults(func=cmd_plot)
 
     export = sub.add_parser("export", help="write channels of a results file to CSV",

@@ -20,6 +20,7 @@ class RunOutcome:
     summary: RunSummary
     results_path: Path
     plot_paths: list[Path] = field(default_factory=list)
+    plots_skipped: dict[str, str] = field(default_factory=dict)  # plot name: why it has no data
     csv_path: Path | None = None
 
 
@@ -56,7 +57,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
         if plots and scenario.outputs.plots:
             from .post.plots import make_plots
 
-            outcome.plot_paths = make_plots(results, out_dir, list(scenario.outputs.plots))
+            outcome.plot_paths = make_plots(results, out_dir, list(scenario.outputs.plots),
+                                            skipped=outcome.plots_skipped)
         if scenario.outputs.csv_channels:
             outcome.csv_path = results.export_csv(out_dir / f"{scenario.scenario.name}.csv",
                                                   list(scenario.outputs.csv_channels))

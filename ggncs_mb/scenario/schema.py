@@ -726,7 +726,7 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "pointing")
+              "power_balance", "elastic", "joints", "pointing")
 
 
 class OutputsSection(Section):
@@ -868,7 +868,8 @@ def _environment_problems(scenario: Scenario) -> list[str]:
         problems.append("central_body.custom.ephemeris_body: needed to place the Sun (and third bodies) relative "
                         "to a custom body")
     orbit_plots = [p for p in scenario.outputs.plots if p in ("ground_track", "orbital_elements", "energy", "altitude")]
-    if env.gravity.model == "none" and orbit_plots:
+    every_plot = list(scenario.outputs.plots) == list(PLOT_NAMES)  # the default: those with data, the rest named
+    if env.gravity.model == "none" and orbit_plots and not every_plot:
         problems.append(f"outputs.plots: {', '.join(orbit_plots)} describe an orbit, and the central gravity is "
                         "'none'")
     if planet.name in env.third_body.bodies:
