@@ -35,17 +35,98 @@ from ggncs_mb.scenario.schema import Scenario
 
 from . import gframe
 
+# A history whose range is at most this (in its SI unit: rad/s, rad, modal coordinate) in both
+# formulations has no motion to compare; it is reported "no motion: not compared", never passed.
+NO_MOTION_FLOOR = 1e-14
+
 
 @dataclass(frozen=True)
 class Comparison:
+    """One row of the report: an error against its tolerance, or a row not compared (``skipped``
+    says why; it neither passes nor fails the run)."""
+
     name: str
     error: float
     tolerance: float
     detail: str = ""
+    skipped: str = ""
 
     @property
     def passed(self) -> bool:
-        return bool(self.error <= self.tolerance)
+        return bool(self.skipped) or bool(self.error <= self.tolerance)
+
+    @property
+    def status(self) -> str:
+        return "skipped" if self.skipped else "pass" if self.passed else "FAIL"
+
+
+def not_compared(name: str, reason: str) -> Comparison:
+    """A row that is not compared, with the reason (shown in the table and the report)."""
+    return Comparison(name, float("nan"), float("nan"), skipped=reason)
+
+
+class IncomparableScenarioError(ValueError):
+    """A scenario holds something the G-frame reference does not model; the message names each field."""
+
+
+def incomparable(scenario: Scenario) -> list[str]:
+    """What in ``scenario`` the G-frame reference (validation/gframe.py) cannot model, one entry per
+    field: ``"<field>: <why>"``. The reference is a free-floating spacecraft (central body,
+    rigid and modal appendages on fixed, locked, free and spring joints, wheels with motor torques
+    from ``wheel_torque`` loads, ``step_torque`` loads), started at rest in the identity attitude."""
+    problems = []
+    env = scenario.environment
+    if env.gravity.model != "none":
+        problems.append(f"environment.gravity.model = {env.gravity.model!r}: the reference is free-floating "
+                        "(no gravity, no gravity-gradient torque); use 'none'")
+    if env.atmosphere.model != "none":
+        problems.append(f"environment.atmosphere.model = {env.atmosphere.model!r}: the reference has no drag")
+    if env.magnetic_field.model != "none":
+        problems.append(f"environment.magnetic_field.model = {env.magnetic_field.model!r}: the reference has no "
+                        "magnetic torques")
+    if env.solar_radiation.pressure:
+        problems.append("environment.solar_radiation.pressure = true: the reference has no radiation pressure")
+    if env.third_body.bodies:
+        problems.append(f"environment.third_body.bodies = {list(env.third_body.bodies)}: the reference has no "
+                        "third bodies")
+    if len(scenario.spacecraft) > 1:
+        problems.append(f"spacecraft: the reference holds one spacecraft, the scenario {len(scenario.spacecraft)}")
+    instance = scenario.spacecraft[0]
+    if instance.orbit.type != "cartesian":
+        problems.append(f"spacecraft[0].orbit.type = {instance.orbit.type!r}: validate starts from a cartesian "
+                        "state (no orbit: gravity 'none')")
+    if (instance.attitude.frame != "inertial" or any(x != 0.0 for x in instance.attitude.q_IB_si[1:])
+            or any(instance.attitude.omega_B_deg_s)):
+        problems.append("spacecraft[0].attitude: validate starts both formulations at rest in the identity "
+                        "attitude (frame 'inertial', no rotation, omega_B_deg_s = [0, 0, 0])")
+    if instance.gnc is not None:
+        problems.append("spacecraft[0].gnc [avionics]: the reference has no closed loop (GNC, actuators)")
+    where = f"vehicles.{instance.vehicle}" if instance.vehicle is not None else "spacecraft[0].body"
+    vehicle = scenario.vehicle_of(instance)
+    if vehicle.actuators:
+        problems.append(f"{where}.actuators [avionics]: the reference has no actuators "
+                        f"({', '.join(a.name for a in vehicle.actuators)})")
+    for k, app in enumerate(vehicle.appendages):
+        if app.joint.state == "driven":
+            problems.append(f"{where}.appendages[{k}].joint.state = 'driven' ({app.name}): the reference has no "
+                            "drives; it covers fixed, locked, free and spring joints")
+    for k, wheel in enumerate(vehicle.wheels):
+        if wheel.viscous_friction_N_m_s_rad:
+            problems.append(f"{where}.wheels[{k}].viscous_friction_N_m_s_rad ({wheel.name}): the reference's "
+                            "wheels have no friction")
+        for field in ("max_torque_N_m", "max_speed_rpm"):
+            if getattr(wheel, field) is not None:
+                problems.append(f"{where}.wheels[{k}].{field} ({wheel.name}): the reference's wheels have no "
+                                "torque or speed limits")
+    return problems
+
+
+def check_comparable(scenario: Scenario) -> None:
+    """Raise :class:`IncomparableScenarioError` naming every field the reference cannot model."""
+    problems = incomparable(scenario)
+    if problems:
+        raise IncomparableScenarioError("validate cannot compare this scenario with the G-frame reference:\n"
+                                        + "\n".join(f"  - {problem}" for problem in problems))
 
 
 def reference_joint(joint) -> gframe.Joint:
@@ -129,12 +210,7 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     from ggncs_mb.results import MemoryRecorder
     from ggncs_mb.simulation import Simulation
 
-    if scenario.spacecraft[0].orbit.type != "cartesian" or scenario.environment.gravity.model != "none":
-        raise ValueError("validate compares free-floating systems: gravity model 'none' and a cartesian state")
-    instance = scenario.spacecraft[0]
-    if (instance.attitude.frame != "inertial" or any(x != 0.0 for x in instance.attitude.q_IB_si[1:])
-            or any(instance.attitude.omega_B_deg_s)):
-        raise ValueError("validate starts both formulations at rest in the identity attitude")
+    check_comparable(scenario)
     scenario = scenario.model_copy(deep=True)
     if duration is not None:
         scenario.simulation.duration_s = duration
@@ -176,21 +252,21 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     ref_states = [model.unpack(x) for x in ref.x]
     omega_ref = np.array([s.omega_G for s in ref_states])
     omega_exu = recorder[f"{sc.name}/omega_B"]
-    span = float(np.max(np.ptp(omega_ref, axis=0))) or 1.0
-    results.append(Comparison("central body angular rate history", float(np.max(np.abs(omega_exu - omega_ref))) / span,
-                              1e-6, "largest difference over the run, relative to the largest range of a component"))
+    results.append(history("central body angular rate history", omega_exu, omega_ref,
+                           "largest difference over the run, relative to the largest range of a component"))
     data["omega"] = (t, omega_exu, omega_ref)
-    worst, modal = 0.0, {}
+    worst, modal = None, {}
     for app in sc.flexible_appendages:
         eta_ref = np.array([s.eta[app.name] for s in ref_states])
         eta_exu = recorder[f"{sc.name}/modal_{app.name}"]
-        rng = float(np.max(np.ptp(eta_ref, axis=0))) or 1.0
-        worst = max(worst, float(np.max(np.abs(eta_exu - eta_ref))) / rng)
+        error = relative_difference(eta_exu, eta_ref)
+        if error is not None:
+            worst = error if worst is None else max(worst, error)
         modal[app.name] = (eta_exu, eta_ref)
     if modal:
-        results.append(Comparison("modal coordinate histories", worst, 1e-6,
-                                  "largest difference of any mode, relative to the largest modal range of "
-                                  "its appendage"))
+        name = "modal coordinate histories"
+        results.append(not_compared(name, NO_MOTION) if worst is None else Comparison(
+            name, worst, 1e-6, "largest difference of any mode, relative to the largest modal range of its appendage"))
     data["modal"] = (t, modal)
 
     energy = recorder[f"{sc.name}/kinetic_energy"][:, 0] + recorder[f"{sc.name}/elastic_energy"][:, 0]
@@ -202,7 +278,36 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
         w_ref = ref.work[-1, 0] + ref.work[-1, 3]
         results.append(Comparison("energy balance (reference)", abs((e_ref[1] - e_ref[0]) - w_ref) / abs(w_ref), 1e-6,
                                   "the same balance of the G-frame run"))
+    else:
+        for name in ("energy balance (exudyn)", "energy balance (reference)"):
+            results.append(not_compared(name, "no work done (W = 0 J): the balance is relative to |W|"
+                                        + ("; no motion either" if np.max(np.abs(energy)) <= 0 else "")))
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
     return results, data
+
+
+NO_MOTION = f"no motion: not compared (range at most {NO_MOTION_FLOOR:g} in both formulations)"
+
+
+def external_torques(scenario: Scenario) -> str | None:
+    """Why the angular momentum of the first spacecraft is not conserved (its step torques), or None."""
+    steps = [load for load in scenario.spacecraft[0].loads if load.type == "step_torque"]
+    return f"{len(steps)} step_torque load(s) act on the central body" if steps else None
+
+
+def momentum_row(h_I: np.ndarray, external: str | None) -> Comparison:
+    """Conservation of the angular momentum about the centre of mass (exudyn's run), or why not compared."""
+    name = "angular momentum (exudyn, torque-free)"
+    if external is not None:
+        return not_compared(name, f"{external} (the momentum is not conserved)")
+    h0 = float(np.linalg.norm(h_I[0]))
+    change = float(np.max(np.linalg.norm(h_I - h_I[0], axis=1)))
+    if h0 <= NO_MOTION_FLOOR:
+        if change <= NO_MOTION_FLOOR:
+            return not_compared(name, "zero at the start and throughout (no wheel spin, nothing moves): "
+                                      "no scale for a relative change")
+        return Comparison(name, float("inf"), 1e-9, f"zero at the start, {change:.3g} N m s later")
+    return Comparison(name, change / h0, 1e-9, "largest relative change")
 
 
 def moving_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
@@ -238,11 +343,25 @@ def inertia_at_start(channel_row: np.ndarray, model: gframe.GFrameModel, x0: np.
                       "largest component difference, relative to the largest")
 
 
+def relative_difference(exu_values, ref_values) -> float | None:
+    """The largest difference relative to the largest range of a component of the reference; None
+    when neither formulation moves (both ranges at most NO_MOTION_FLOOR). A flat reference beside a
+    moving exudyn run is relative to exudyn's range (an error near 1: a failure, not a pass)."""
+    exu_values, ref_values = np.asarray(exu_values, dtype=float), np.asarray(ref_values, dtype=float)
+    span_ref = float(np.max(np.ptp(ref_values, axis=0)))
+    span_exu = float(np.max(np.ptp(exu_values, axis=0)))
+    if max(span_ref, span_exu) <= NO_MOTION_FLOOR:
+        return None
+    span = span_ref if span_ref > NO_MOTION_FLOOR else span_exu
+    return float(np.max(np.abs(exu_values - ref_values))) / span
+
+
 def history(name: str, exu_values, ref_values, detail: str = "largest difference over the run, relative to "
                                                             "the largest range") -> Comparison:
-    """A history against the reference's, relative to the largest range of a component: 1e-6."""
-    span = float(np.max(np.ptp(ref_values, axis=0))) or 1.0
-    return Comparison(name, float(np.max(np.abs(exu_values - ref_values))) / span, 1e-6, detail)
+    """A history against the reference's, relative to the largest range of a component: 1e-6;
+    not compared when nothing moves."""
+    error = relative_difference(exu_values, ref_values)
+    return not_compared(name, NO_MOTION) if error is None else Comparison(name, error, 1e-6, detail)
 
 
 def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dict) -> list[Comparison]:
@@ -283,14 +402,16 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     work = simpson(recorder[f"{sc.name}/power_external"][:, 0] + recorder[f"{sc.name}/power_joints"][:, 0], x=t)
     external = simpson(recorder[f"{sc.name}/power_external"][:, 0], x=t)
     switching = any(load.type == "wheel_torque" for load in scenario.spacecraft[0].loads)
-    if abs(external) > 0 and not switching:  # a motor torque's jump on a sample would spoil the quadrature
+    if switching:
+        results.append(not_compared("energy balance (exudyn)", "a wheel motor torque switches: its jump on a sample "
+                                    "spoils the quadrature of the joint power to worse than 1e-6"))
+    elif abs(external) > 0:
         results.append(Comparison("energy balance (exudyn)", abs((energy[-1] - energy[0]) - work) / abs(external),
                                   1e-6, "|Delta T - W_external - W_joints| / |W_external|"))
     else:
-        h = recorder[f"{sc.name}/angular_momentum_I"]
-        if np.any(h[0]):
-            results.append(Comparison("angular momentum (exudyn, torque-free)", float(
-                np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0])), 1e-9, "largest relative change"))
+        results.append(not_compared("energy balance (exudyn)", "no external work (W_external = 0 J): the balance is "
+                                    "relative to it"))
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
     return results
 
 
@@ -342,11 +463,10 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
         modal[app.name] = (eta_exu, eta_ref)
         results.append(history(f"modal coordinates of {app.name}", eta_exu, eta_ref, order_note))
     data["modal"] = (t, modal)
-    h = recorder[f"{sc.name}/angular_momentum_I"]
-    external = any(load.type == "step_torque" for load in scenario.spacecraft[0].loads)  # wheel motors are internal
-    if not external and np.linalg.norm(h[0]) > 0:
-        results.append(Comparison("angular momentum (exudyn, torque-free)", float(
-            np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0])), 1e-9, "largest relative change"))
+    results.append(not_compared("energy balance (exudyn)", "this build outputs no power of its joints and wheel "
+                                "motors: Delta E cannot be balanced"))
+    # wheel motors are internal: only step torques change the momentum
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
     return results
 
 
@@ -366,8 +486,8 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
     for k in range(3):
         ax.plot(t, omega_exu[:, k], lw=1.0, label=f"exudyn omega_{'xyz'[k]}")
         ax.plot(t, omega_ref[:, k], "--", lw=1.0, label=f"G-frame omega_{'xyz'[k]}")
-        ax_err.plot(t, omega_exu[:, k] - omega_ref[:, k], lw=0.8, label="xyz"[k])
-    ax.set(ylabel="rad/s", title="Central body angular rate")
+        ax_err.plot(t, omega_exu[:, k] - omega_ref[:, k], lw=0.8, label=f"omega_{'xyz'[k]}")
+    ax.set(ylabel="angular rate omega_B [rad/s]", title="Central body angular rate")
     ax_err.set(ylabel="exudyn - reference [rad/s]", xlabel="time [s]")
     for a in (ax, ax_err):
         a.grid(True, lw=0.3)
@@ -377,9 +497,11 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
     if modal:
         fig, axes = plt.subplots(len(modal), 1, figsize=(9, 3 * len(modal)), sharex=True, squeeze=False)
         for ax, (name, (eta_exu, eta_ref)) in zip(axes[:, 0], modal.items(), strict=True):
-            ax.plot(tm, eta_exu - eta_ref, lw=0.7)
-            ax.set(ylabel="exudyn - reference", title=f"Modal coordinates of {name}")
+            for k in range(eta_exu.shape[1]):
+                ax.plot(tm, eta_exu[:, k] - eta_ref[:, k], lw=0.7, label=f"mode {k + 1}")
+            ax.set(ylabel="exudyn - reference [-]", title=f"Modal coordinates of {name} (mode-set units)")
             ax.grid(True, lw=0.3)
+            ax.legend(fontsize=6, ncol=5)
         axes[-1, 0].set_xlabel("time [s]")
         figures.append(("Modal coordinate differences", save_figure(fig, out_dir / "validate_modal.png")))
     f_exu, f_ref, f_rot = data["frequencies"]
@@ -391,8 +513,12 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
         "",
         "| comparison | error | tolerance | result | detail |",
         "|---|---|---|---|---|",
-        *[f"| {c.name} | {c.error:.2e} | {c.tolerance:.0e} | {'pass' if c.passed else 'FAIL'} | {c.detail} |"
-          for c in results],
+        *[f"| {c.name} | — | — | not compared | {c.skipped} |" if c.skipped else
+          f"| {c.name} | {c.error:.2e} | {c.tolerance:.0e} | {c.status} | {c.detail} |" for c in results],
+        "",
+        f"A history is compared relative to the largest range of a component of the reference; where both "
+        f"formulations stay within {NO_MOTION_FLOOR:g} (SI units of the channel) it is not compared "
+        "(no motion), and a row that is not compared says why.",
         "",
         *(["## Coupled eigenfrequencies (Hz)",
            "",

@@ -1,0 +1,140 @@
+"""`ggncs validate` refuses what its reference cannot model and reports every row it does not compare
+(issue 10, item 5).
+
+The reference is validation/gframe.py: a free-floating spacecraft (central body, rigid and modal
+appendages on fixed, locked, free and spring joints, wheels with motor torques, step torques),
+started at rest. What it leaves out (gravity, environment loads, the closed loop, drives, wheel
+friction and limits, a second spacecraft) is listed in its module docstring; a scenario holding
+one of them must end with exit status 2 and a message naming the scenario file and the field, not
+with FAIL rows and NaN. A history that does not move in either formulation has no range to be
+relative to: it must say "no motion", not pass with an error of 0 / 1.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import tomllib
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from ggncs_mb.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SEED = ROOT / "scenarios" / "flexible_satellite.toml"  # seed 4.3: hub, two flexible arrays, 1 N m from 1 s
+
+
+def seed_data() -> dict:
+    data = tomllib.loads(SEED.read_text(encoding="utf-8"))
+    for app in data["vehicles"]["flexsat"]["appendages"]:
+        app["modes_file"] = str((SEED.parent / app["modes_file"]).resolve())
+    return data
+
+
+def wheel(**changes) -> dict:
+    return {"name": "rw", "axis_G": [0.0, 0.0, 1.0], "mass_kg": 5.0, "spin_inertia_kg_m2": 0.05,
+            "transverse_inertia_kg_m2": 0.03, **changes}
+
+
+def _set(data: dict, path: str, value) -> None:
+    keys = path.split(".")
+    for key in keys[:-1]:
+        data = data.setdefault(key, {})
+    data[keys[-1]] = value
+
+
+MUTATIONS = {  # what the reference cannot model: the field the message must name
+    "gravity": ("environment.gravity.model", "point_mass", "environment.gravity.model"),
+    "atmosphere": ("environment.atmosphere.model", "exponential", "environment.atmosphere.model"),
+    "magnetic": ("environment.magnetic_field.model", "dipole", "environment.magnetic_field.model"),
+    "radiation": ("environment.solar_radiation.pressure", True, "environment.solar_radiation.pressure"),
+    "third_body": ("environment.third_body.bodies", ["moon"], "environment.third_body.bodies"),
+    "friction": ("vehicles.flexsat.wheels", [wheel(viscous_friction_N_m_s_rad=1e-4)],
+                 "vehicles.flexsat.wheels[0].viscous_friction_N_m_s_rad"),
+    "wheel_limit": ("vehicles.flexsat.wheels", [wheel(max_torque_N_m=0.1)],
+                    "vehicles.flexsat.wheels[0].max_torque_N_m"),
+    "rotating": ("spacecraft.0.attitude", {"omega_B_deg_s": [0.0, 0.0, 1.0]}, "spacecraft[0].attitude"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MUTATIONS))
+def test_validate_refuses_what_the_reference_cannot_model(case, tmp_path, capsys):
+    """Before: gravity was refused without naming the field; the environment loads and wheel
+    friction ran and compared against a reference without them."""
+    path, value, field = MUTATIONS[case]
+    data = seed_data()
+    if path.startswith("spacecraft.0."):
+        _set(data["spacecraft"][0], path.removeprefix("spacecraft.0."), value)
+    else:
+        _set(data, path, value)
+    if case in ("atmosphere", "radiation"):  # the loads need a surface to act on
+        data["vehicles"]["flexsat"]["body"]["surface"] = {"model": "cannonball", "area_m2": 4.0}
+    if case == "gravity":
+        data["spacecraft"][0]["orbit"] = {"type": "cartesian", "position_km": [7000.0, 0, 0],
+                                          "velocity_km_s": [0.0, 7.5, 0.0]}
+    scenario = tmp_path / f"{case}.toml"
+    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
+    assert main(["validate", str(scenario), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert str(scenario) in err and field in err, err
+    assert not (tmp_path / "out").exists()  # refused before anything ran
+
+
+@pytest.mark.parametrize("stem, field", [("flexible_slew", "[avionics]"),
+                                          ("flexible_array_drive", "joint.state = 'driven'"),
+                                          ("hinged_panels", "environment.gravity.model")])
+def test_validate_refuses_the_shipped_scenarios_it_cannot_compare(stem, field, tmp_path, capsys):
+    """The closed loop (flexible_slew: before, it ran and its histories were compared with a
+    reference without GNC), drives and gravity."""
+    scenario = ROOT / "scenarios" / f"{stem}.toml"
+    assert main(["validate", str(scenario), "--duration", "0.5", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert str(scenario) in err and field in err and "Traceback" not in err
+
+
+def test_validate_reports_no_motion_instead_of_passing(tmp_path, capsys):
+    """The seed example stopped at 0.5 s, before its torque starts at 1 s: nothing moves. The
+    histories have no range to be relative to, no work is done: those rows are reported as not
+    compared, with the reason, in the printed table and in the report (before: they passed with an
+    error of 0 relative to a fallback range of 1, and the energy rows were left out silently).
+    The mass matrix and the frequencies, which need no motion, are still compared."""
+    assert main(["validate", str(SEED), "--duration", "0.5", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    report = (tmp_path / "validation_report.md").read_text(encoding="utf-8")
+    for row in ("central body angular rate history", "modal coordinate histories"):
+        assert re.search(rf"skip\s+{row}.*no motion", out), out
+        assert re.search(rf"\| {row} \| — \| — \| not compared \| no motion", report), report
+    for row in ("energy balance \\(exudyn\\)", "energy balance \\(reference\\)"):
+        assert re.search(rf"skip\s+{row}.*W = 0", out), out
+        assert re.search(rf"\| {row} \| — \| — \| not compared \| no work done", report)
+    assert re.search(r"pass\s+system mass matrix at rest", out)
+    assert re.search(r"pass\s+coupled eigenfrequencies", out)
+
+
+def test_validate_reports_the_momentum_row_it_skips(tmp_path, capsys):
+    """The seed example's step torque acts from 1 s: the angular momentum is not conserved, and the
+    row says so instead of being left out (before: no momentum row and no word about it)."""
+    assert main(["validate", str(SEED), "--duration", "1.2", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"skip\s+angular momentum.*step_torque", out), out
+    assert re.search(r"pass\s+energy balance \(exudyn\)", out)
+    assert "| angular momentum (exudyn, torque-free) | — | — | not compared |" in (
+        tmp_path / "validation_report.md").read_text(encoding="utf-8")
+
+
+def test_a_flat_reference_beside_a_moving_run_fails():
+    """A history compared with a reference that does not move is relative to exudyn's own range:
+    an error of 1 (a failure), never the 0 / 1.0 fallback that passed."""
+    import numpy as np
+
+    from validation.compare import history
+
+    t = np.linspace(0.0, 1.0, 11)
+    moving = np.column_stack([1e-3 * t, 0 * t, 0 * t])
+    row = history("rate", moving, np.zeros_like(moving))
+    assert not row.passed and row.error == pytest.approx(1.0)
+    flat = history("rate", np.zeros_like(moving), np.zeros_like(moving))
+    assert flat.skipped.startswith("no motion") and flat.passed and flat.status == "skipped"
+    assert copy.copy(flat).error != flat.error  # NaN: no number is claimed for a row not compared
