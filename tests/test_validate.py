@@ -113,15 +113,32 @@ def test_validate_reports_no_motion_instead_of_passing(tmp_path, capsys):
     assert re.search(r"pass\s+coupled eigenfrequencies", out)
 
 
-def test_validate_reports_the_momentum_row_it_skips(tmp_path, capsys):
+def test_validate_reports_the_momentum_row_it_skips(tmp_path, capsys, monkeypatch):
     """The seed example's step torque acts from 1 s: the angular momentum is not conserved, and the
-    row says so instead of being left out (before: no momentum row and no word about it)."""
+    row says so instead of being left out (before: no momentum row and no word about it). The
+    report's figures have a legend on every panel and units on every axis (before: the modal
+    differences had neither); a '|' in a detail is escaped so the Markdown table keeps its columns."""
+    from ggncs_mb.post import figure_files
+
+    saved = []
+    original = figure_files.save_figure
+    monkeypatch.setattr(figure_files, "save_figure", lambda fig, path, dpi=40: (saved.append(fig), original(
+        fig, path, dpi=dpi))[1])
     assert main(["validate", str(SEED), "--duration", "1.2", "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert re.search(r"skip\s+angular momentum.*step_torque", out), out
     assert re.search(r"pass\s+energy balance \(exudyn\)", out)
-    assert "| angular momentum (exudyn, torque-free) | — | — | not compared |" in (
-        tmp_path / "validation_report.md").read_text(encoding="utf-8")
+    report = (tmp_path / "validation_report.md").read_text(encoding="utf-8")
+    assert "| angular momentum (exudyn, torque-free) | — | — | not compared |" in report
+    for line in report.splitlines():
+        if line.startswith("| energy balance (exudyn)"):
+            assert len(re.findall(r"(?<!\\)\|", line)) == 6, line  # five cells
+    assert len(saved) == 2  # angular rate; modal coordinates
+    for fig in saved:
+        for ax in fig.axes:
+            assert ax.get_legend() is not None, ax.get_title()
+            assert re.search(r"\[[^\]]+\]", ax.get_ylabel()), ax.get_ylabel()
+        assert re.search(r"\[s\]", fig.axes[-1].get_xlabel())
 
 
 def test_a_flat_reference_beside_a_moving_run_fails():

@@ -470,6 +470,11 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     return results
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell (a '|' in it would end the cell)."""
+    return text.replace("|", "\\|")
+
+
 def write_report(scenario: Scenario, source: str, results: list[Comparison], data: dict, out_dir: Path) -> Path:
     """A Markdown report with a table of the comparisons and the figures."""
     import matplotlib
@@ -513,8 +518,8 @@ def write_report(scenario: Scenario, source: str, results: list[Comparison], dat
         "",
         "| comparison | error | tolerance | result | detail |",
         "|---|---|---|---|---|",
-        *[f"| {c.name} | — | — | not compared | {c.skipped} |" if c.skipped else
-          f"| {c.name} | {c.error:.2e} | {c.tolerance:.0e} | {c.status} | {c.detail} |" for c in results],
+        *[f"| {c.name} | — | — | not compared | {_cell(c.skipped)} |" if c.skipped else
+          f"| {c.name} | {c.error:.2e} | {c.tolerance:.0e} | {c.status} | {_cell(c.detail)} |" for c in results],
         "",
         f"A history is compared relative to the largest range of a component of the reference; where both "
         f"formulations stay within {NO_MOTION_FLOOR:g} (SI units of the channel) it is not compared "
