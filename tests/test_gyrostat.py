@@ -138,23 +138,43 @@ def test_the_check_names_the_gyrostat(kind):
     assert "wheels as a gyrostat" in describe(scenario_from_dict(data))
 
 
-def test_validate_covers_the_gyrostat():
-    """`ggncs validate` on wheels beside a flexible wing (the central body as a gyrostat), started
-    at rest, a motor torque on the wheel from 2 to 8 s: system inertia (wheels' spin included),
-    coupled frequencies, hub rate, wheel speed and modal histories against the G-frame reference,
-    each within the issue's 1e-6 or 1e-9, and the angular momentum (the motor's torque is internal):
-    measured 2e-9 of the wheel's momentum (15.7 N m s; 3e-8 of the 1.2 N m s impulse the motor
-    passes to the hub), above the 1e-9 the issue asks of hinged joints; bound 1e-8."""
+@pytest.fixture(scope="module")
+def gyrostat_validation():
+    """`ggncs validate`'s comparisons of wheels beside a flexible wing (the central body as a
+    gyrostat), started at rest, a motor torque of 0.2 N m on the wheel from 2 to 8 s."""
     from validation.compare import compare
 
     loads = [{"type": "wheel_torque", "wheel": "wheel_1", "torque_N_m": 0.2, "start_s": 2.0, "end_s": 8.0}]
     scenario = scenario_from_dict(flexible_with_wheels([WHEEL], loads, duration=10.0))
     scenario.spacecraft[0].attitude.omega_B_deg_s = [0.0, 0.0, 0.0]
-    results, _ = compare(scenario)
-    names = {r.name for r in results}
+    return {r.name: r for r in compare(scenario)[0]}
+
+
+def test_validate_covers_the_gyrostat(gyrostat_validation):
+    """System inertia (wheels' spin included) to 1e-9, coupled frequencies to 1e-6, hub rate, wheel
+    speed and modal histories to 1e-6 of their ranges against the G-frame reference (scipy DOP853 at
+    1e-12), each at the row's own tolerance; the angular-momentum row is there and is checked at its
+    own 1e-9 in the test below (it fails: see there), not loosened here."""
+    results = gyrostat_validation
     assert {"system inertia at the start", "coupled eigenfrequencies", "central body angular rate history",
             "wheel wheel_1 speed history", "modal coordinates of wing",
-            "angular momentum (exudyn, torque-free)"} <= names
-    failed = [r for r in results if not r.passed and not r.name.startswith("angular momentum")]
+            "angular momentum (exudyn, torque-free)"} <= set(results)
+    failed = [r for name, r in results.items() if not r.passed and not name.startswith("angular momentum")]
     assert not failed, failed
-    assert next(r for r in results if r.name.startswith("angular momentum")).error < 1e-8
+
+
+@pytest.mark.xfail(strict=True, reason="exudyn's gyrostat build loses 3e-8 N m s (2e-9 of the wheel's 15.7 N m s) "
+                   "in the first 0.1 s after a wheel motor switches on; cause not found (issue 10, item 5 report)")
+def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
+    """The motor torque is internal: the angular momentum must hold to the issue's 1e-9. Measured
+    2.0e-9, so the row fails, and this test says so instead of loosening the bound (it was asserted
+    < 1e-8). What was found: the momentum channel equals the reference's own momentum formula
+    applied to exudyn's state to 8e-16, so the loss is in exudyn's state, not in the output; the
+    reference run itself holds it to 8e-16; a node build with a 1 N m step torque switched on and off
+    holds it to 1e-14 after; the loss happens within ~0.1 s of the motor's switch-on (also for a
+    motor on from t = 0), not at its switch-off, grows with the wing's mode count (2 modes 3.7e-10,
+    5 modes 8e-10, 9 modes 2.0e-9) and, with RK44, does not shrink with the step (7.5e-8 at both 1 ms
+    and 0.1 ms): not a truncation error. strict: when it is fixed, this test fails until the marker
+    goes."""
+    row = gyrostat_validation["angular momentum (exudyn, torque-free)"]
+    assert row.tolerance == 1e-9 and row.passed, row
