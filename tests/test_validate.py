@@ -155,3 +155,25 @@ def test_a_flat_reference_beside_a_moving_run_fails():
     flat = history("rate", np.zeros_like(moving), np.zeros_like(moving))
     assert flat.skipped.startswith("no motion") and flat.passed and flat.status == "skipped"
     assert copy.copy(flat).error != flat.error  # NaN: no number is claimed for a row not compared
+
+
+def test_validate_a_rigid_appendage_reports_the_rows_it_has_no_data_for(tmp_path, capsys):
+    """A hub with a rigid panel on a fixed joint (node build), a 1 N m step torque: no elastic
+    frequency and no modal coordinate. Before: 'zero-size array to reduction operation' as a
+    scenario error (exit 2). Now those rows say why they are not compared; the mass matrix, the rate
+    history (against the reference's rigid-body solution, 1e-6 of its range) and the energy balance
+    are compared."""
+    data = seed_data()
+    data["vehicles"]["flexsat"]["appendages"] = [{
+        "name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.0, 70.0, 66.0],
+        "center_of_mass_A_m": [2.0, 0.0, 0.0], "joint": {"type": "fixed", "position_G_m": [1.5, 0.0, 0.0]}}]
+    data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [0.0, 0.0, 1.0], "start_s": 0.5}]
+    data["simulation"].update({"duration_s": 2.0, "output_step_s": 0.05})
+    scenario = tmp_path / "rigid.toml"
+    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
+    assert main(["validate", str(scenario), "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"skip\s+coupled eigenfrequencies.*rigid-body motion only", out), out
+    assert re.search(r"skip\s+modal coordinate histories.*no flexible appendage", out)
+    for row in ("system mass matrix at rest", "central body angular rate history", r"energy balance \(exudyn\)"):
+        assert re.search(rf"pass\s+{row}", out), (row, out)

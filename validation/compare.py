@@ -238,11 +238,14 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     f_ref = model.eigenfrequencies(x0)
     f_rot = model_rot.eigenfrequencies(model_rot.initial_state())
     elastic = f_ref > 1e-6
-    rel = np.abs(f_exu[: len(f_ref)][elastic] - f_ref[elastic]) / f_ref[elastic]
-    results.append(Comparison("coupled eigenfrequencies", float(np.max(rel)), 1e-6,
-                              f"{int(np.sum(elastic))} elastic frequencies, {f_ref[elastic].min():.4g}-"
-                              f"{f_ref[elastic].max():.4g} Hz; with grid rotation the reference moves them by up to "
-                              f"{np.max(np.abs(f_rot[elastic] - f_ref[elastic]) / f_ref[elastic]):.2%}"))
+    if not np.any(elastic):
+        results.append(not_compared("coupled eigenfrequencies", NO_FREQUENCIES))
+    else:
+        rel = np.abs(f_exu[: len(f_ref)][elastic] - f_ref[elastic]) / f_ref[elastic]
+        results.append(Comparison("coupled eigenfrequencies", float(np.max(rel)), 1e-6,
+                                  f"{int(np.sum(elastic))} elastic frequencies, {f_ref[elastic].min():.4g}-"
+                                  f"{f_ref[elastic].max():.4g} Hz; with grid rotation the reference moves them by up "
+                                  f"to {np.max(np.abs(f_rot[elastic] - f_ref[elastic]) / f_ref[elastic]):.2%}"))
     data["frequencies"] = (f_exu[: len(f_ref)], f_ref, f_rot)
 
     recorder = MemoryRecorder()
@@ -263,8 +266,10 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
         if error is not None:
             worst = error if worst is None else max(worst, error)
         modal[app.name] = (eta_exu, eta_ref)
-    if modal:
-        name = "modal coordinate histories"
+    name = "modal coordinate histories"
+    if not modal:
+        results.append(not_compared(name, "no flexible appendage"))
+    else:
         results.append(not_compared(name, NO_MOTION) if worst is None else Comparison(
             name, worst, 1e-6, "largest difference of any mode, relative to the largest modal range of its appendage"))
     data["modal"] = (t, modal)
@@ -286,6 +291,7 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     return results, data
 
 
+NO_FREQUENCIES = "no flexible appendage, spring or drive servo: rigid-body motion only, no frequency to compare"
 NO_MOTION = f"no motion: not compared (range at most {NO_MOTION_FLOOR:g} in both formulations)"
 
 
@@ -381,8 +387,8 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     ref = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=t).x]
     results = [inertia_at_start(recorder[f"{sc.name}/system_inertia_G"][0], model, x0)]
     frequencies = moving_frequencies(built, model, x0)
-    if frequencies is not None:
-        results.append(frequencies)
+    results.append(frequencies if frequencies is not None else not_compared("coupled eigenfrequencies",
+                                                                            NO_FREQUENCIES))
 
     omega_ref = np.array([s.omega_G for s in ref])
     results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref))
@@ -437,8 +443,8 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     results = [inertia_at_start(recorder[f"{sc.name}/system_inertia_G"][0] + spin, model, x0)]
 
     frequencies = moving_frequencies(built, model, x0)  # exudyn projects its joint constraints out
-    if frequencies is not None:
-        results.append(frequencies)
+    results.append(frequencies if frequencies is not None else not_compared("coupled eigenfrequencies",
+                                                                            NO_FREQUENCIES))
 
     step = scenario.simulation.step_s or scenario.simulation.output_step_s
     order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this" if sc.jointed
