@@ -231,3 +231,25 @@ def test_power_balance_defines_its_residual(tmp_path, figures, capsys):
     ax_res = axes_of(figures[0][1])[1]
     assert "ΔP = dT/dt − (P_external + P_elastic + P_damping)" in ax_res.get_title()
     assert ax_res.get_ylabel() == "ΔP [W]" and UNIT.search(ax_res.get_xlabel())
+
+
+def test_joints_plot_draws_the_drive_reference(tmp_path, figures, capsys):
+    """flexible_array_drive for 2 s: its drives' profile is 0 deg until 1 s, then 20 deg in 10 s
+    (+-2 deg/s; the scenario file's profile_s_deg). The joints figure has angle, rate, torque and
+    tracking-error panels with units; the dashed drive reference is that profile, evaluated here
+    independently from the two points, and the joint follows it (servo lag well under 1 deg)."""
+    path = ROOT / "scenarios" / "flexible_array_drive.toml"
+    data = shortened(path, steps=100)
+    data["outputs"]["plots"] = ["joints"]
+    results, _ = run_and_plot(tmp_path, data, path.parent, capsys)
+    fig = figures[0][1]
+    labels = [ax.get_ylabel() for ax in axes_of(fig)]
+    assert labels == ["joint angle [deg]", "joint rate [deg/s]", "joint torque [N m]", "angle - drive reference [deg]"]
+    t = results.time
+    for joint, sign in (("array_plus_y", 1.0), ("array_minus_y", -1.0)):
+        expected = sign * 2.0 * np.clip(t - 1.0, 0.0, 10.0)  # deg
+        lines = {line.get_label(): line for line in axes_of(fig)[0].get_lines()}
+        np.testing.assert_allclose(lines[f"{joint} drive reference"].get_ydata(), expected, atol=1e-12)
+        angle = np.degrees(results[f"flexsat/joint_angle_{joint}"][:, 0])
+        assert np.max(np.abs(angle - expected)) < 1.0 and abs(angle[-1]) > 1.5
+    check_every_panel_has_data(figures)

@@ -323,15 +323,17 @@ def drive_references(results: Results, name: str, t: np.ndarray) -> dict[str, tu
 
 def plot_joints(results: Results, path: Path) -> Path:
     """Joint angles, rates and torques of every moving joint; a driven joint's commanded angle and
-    rate dashed beside its own."""
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    rate dashed beside its own, and its tracking error (angle minus drive reference) in a panel of
+    its own."""
+    references = {name: drive_references(results, name, results.time) if _joint_names(results, name) else {}
+                  for name in results.spacecraft_names}
+    driven = any(references.values())
+    fig, axes = plt.subplots(4 if driven else 3, 1, figsize=(9, 10 if driven else 8), sharex=True)
     t, t_label = time_axis(results.time)
     for name in results.spacecraft_names:
-        joints = _joint_names(results, name)
-        references = drive_references(results, name, results.time) if joints else {}
-        for joint in joints:
-            line, = axes[0].plot(t, np.degrees(results[f"{name}/joint_angle_{joint}"][:, 0]), lw=0.9,
-                                 label=f"{name} {joint}")
+        for joint in _joint_names(results, name):
+            angle = results[f"{name}/joint_angle_{joint}"][:, 0]
+            line, = axes[0].plot(t, np.degrees(angle), lw=0.9, label=f"{name} {joint}")
             color = line.get_color()
             if f"joint_rate_{joint}" in results.channels[name]:
                 axes[1].plot(t, np.degrees(results[f"{name}/joint_rate_{joint}"][:, 0]), lw=0.9, color=color,
@@ -339,14 +341,17 @@ def plot_joints(results: Results, path: Path) -> Path:
             if f"joint_torque_{joint}" in results.channels[name]:
                 axes[2].plot(t, results[f"{name}/joint_torque_{joint}"][:, 0], lw=0.9, color=color,
                              label=f"{name} {joint}")
-            if joint in references:
-                angle, rate = references[joint]
-                axes[0].plot(t, np.degrees(angle), "--", lw=0.9, color=color, label=f"{joint} drive reference")
+            if joint in references[name]:
+                reference, rate = references[name][joint]
+                axes[0].plot(t, np.degrees(reference), "--", lw=0.9, color=color, label=f"{joint} drive reference")
                 axes[1].plot(t, np.degrees(rate), "--", lw=0.9, color=color, label=f"{joint} drive reference")
+                axes[3].plot(t, np.degrees(angle - reference), lw=0.9, color=color, label=f"{name} {joint}")
     axes[0].set_ylabel("joint angle [deg]")
     axes[1].set_ylabel("joint rate [deg/s]")
     axes[2].set_ylabel("joint torque [N m]")
-    axes[2].set_xlabel(t_label)
+    if driven:
+        axes[3].set_ylabel("angle - drive reference [deg]")
+    axes[-1].set_xlabel(t_label)
     for ax in axes:
         ax.grid(True, lw=0.3)
         if ax.get_legend_handles_labels()[0]:
