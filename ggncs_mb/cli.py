@@ -216,10 +216,14 @@ def cmd_plot(args: argparse.Namespace) -> int:
         raise UserError(f"--only: unknown plot {', '.join(unknown)}; known: {', '.join(PLOTTERS)}")
     out_dir = Path(args.output) if args.output else Path(args.results).parent
     skipped: dict[str, str] = {}
+    from .scenario.loader import ScenarioError
+
     try:  # without --only: the scenario's plot list, leaving out (and naming) those without data
         paths = make_plots(results, out_dir, args.only, skipped=skipped, strict=bool(args.only))
     except PlotUnavailableError as exc:
         raise UserError(f"{args.results}: {exc}") from None
+    except ScenarioError as exc:  # the scenario stored in the results, from another version of the schema
+        raise UserError(f"{args.results}: its stored scenario does not load: {exc}") from None
     for name, why in skipped.items():
         print(f"plot skipped: {name}: {why}")
     for path in paths:

@@ -253,3 +253,20 @@ def test_joints_plot_draws_the_drive_reference(tmp_path, figures, capsys):
         angle = np.degrees(results[f"flexsat/joint_angle_{joint}"][:, 0])
         assert np.max(np.abs(angle - expected)) < 1.0 and abs(angle[-1]) > 1.5
     check_every_panel_has_data(figures)
+
+
+def test_plot_of_results_whose_stored_scenario_does_not_load(tmp_path, capsys):
+    """The plot list comes from the scenario stored in the results; one that this version's schema
+    refuses (here an unknown key) is an exit 2 naming the results file and the field, no traceback."""
+    import h5py
+
+    from ggncs_mb.runner import run_scenario
+
+    outcome = run_scenario(scenario_from_dict(spinning_satellite(100.0)), tmp_path, progress=False, plots=False)
+    with h5py.File(outcome.results_path, "a") as f:
+        text = f.attrs["scenario_toml"]
+        text = text.decode() if isinstance(text, bytes) else str(text)
+        f.attrs["scenario_toml"] = text.replace("[simulation]", "[simulation]\nbogus_field = 1", 1)
+    assert main(["plot", str(outcome.results_path)]) == 2
+    err = capsys.readouterr().err
+    assert str(outcome.results_path) in err and "simulation.bogus_field" in err
