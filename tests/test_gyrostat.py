@@ -174,7 +174,11 @@ def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
     holds it to 1e-14 after; the loss happens within ~0.1 s of the motor's switch-on (also for a
     motor on from t = 0), not at its switch-off, grows with the wing's mode count (2 modes 3.7e-10,
     5 modes 8e-10, 9 modes 2.0e-9) and, with RK44, does not shrink with the step (7.5e-8 at both 1 ms
-    and 0.1 ms): not a truncation error. strict: when it is fixed, this test fails until the marker
-    goes."""
+    and 0.1 ms): not a truncation error but exudyn's equations of the gyrostat build (DOPRI5 at
+    1e-12 lands at 2e-9 only because its tolerance is relative to the 7e6 m position coordinates).
+    It is proportional to the wheel's spin momentum (RK44 1 ms: 1.17e-6 N m s at 3000 rpm, 1.2e-7 at
+    300 rpm, 2e-14 at 0 rpm), so it comes with the gyroscopic torque -omega x h on the central body,
+    and a larger motor torque loses less (0.4 N m: 5.2e-7). strict: when it is fixed, this test
+    fails until the marker goes."""
     row = gyrostat_validation["angular momentum (exudyn, torque-free)"]
     assert row.tolerance == 1e-9 and row.passed, row
