@@ -163,8 +163,9 @@ def test_validate_covers_the_gyrostat(gyrostat_validation):
     assert not failed, failed
 
 
-@pytest.mark.xfail(strict=True, reason="exudyn's gyrostat build loses 3e-8 N m s (2e-9 of the wheel's 15.7 N m s) "
-                   "in the first 0.1 s after a wheel motor switches on; cause not found (issue 10, item 5 report)")
+@pytest.mark.xfail(strict=True, reason="exudyn's rotation-vector node integrates the attitude wrongly while its "
+                   "rotation vector is near zero (tools/exudyn_small_rotation_vector.py): validate starts at the "
+                   "identity, the wheel's 15.7 N m s turn with the 1e-6 rad error in I: 2e-9 > 1e-9")
 def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
     """The motor torque is internal: the angular momentum must hold to the issue's 1e-9. Measured
     2.0e-9, so the row fails, and this test says so instead of loosening the bound (it was asserted
@@ -178,7 +179,14 @@ def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
     1e-12 lands at 2e-9 only because its tolerance is relative to the 7e6 m position coordinates).
     It is proportional to the wheel's spin momentum (RK44 1 ms: 1.17e-6 N m s at 3000 rpm, 1.2e-7 at
     300 rpm, 2e-14 at 0 rpm), so it comes with the gyroscopic torque -omega x h on the central body,
-    and a larger motor torque loses less (0.4 N m: 5.2e-7). strict: when it is fixed, this test
-    fails until the marker goes."""
+    and a larger motor torque loses less (0.4 N m: 5.2e-7).
+
+    Cause: an attitude error of exudyn's rotation-vector node near the zero rotation vector, shown
+    without any of this project's code by tools/exudyn_small_rotation_vector.py (a rigid body with
+    the gyrostat torque from a connector: 8.8e-7 N m s lost from the identity, 1e-11 from 1 deg);
+    here q_IB ends 1.07e-6 rad off the reference's from the identity, 1e-8 from 1 deg, and the
+    momentum is then held to 9e-12. A fix belongs in the build (keep the node's rotation vector away
+    from zero, e.g. exudyn's frame turned by a constant rotation from I) or in exudyn; until then
+    this row fails, as it must. strict: when it is fixed, this test fails until the marker goes."""
     row = gyrostat_validation["angular momentum (exudyn, torque-free)"]
     assert row.tolerance == 1e-9 and row.passed, row
