@@ -184,7 +184,7 @@ def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
     Cause: an attitude error of exudyn's rotation-vector node near the zero rotation vector, shown
     without any of this project's code by tools/exudyn_small_rotation_vector.py (a rigid body with
     the gyrostat torque from a connector: 8.8e-7 N m s lost from the identity, 1e-11 from 1 deg);
-    here q_IB ends 1.07e-6 rad off the reference's from the identity, 1e-8 from 1 deg, and the
+    here (RK44 at 1 ms) q_IB ends 1.07e-6 rad off the reference's from the identity, 1e-8 from 1 deg, and the
     momentum is then held to 9e-12. A fix belongs in the build (keep the node's rotation vector away
     from zero, e.g. exudyn's frame turned by a constant rotation from I) or in exudyn; until then
     this row fails, as it must. strict: when it is fixed, this test fails until the marker goes."""
