@@ -159,6 +159,11 @@ class MemoryRecorder:
         spacecraft, _, name = key.partition("/")
         return np.vstack(self._values[(spacecraft, name)])
 
+    def __contains__(self, key: str) -> bool:
+        """Whether 'spacecraft/channel' was recorded."""
+        spacecraft, _, name = key.partition("/")
+        return (spacecraft, name) in self._values
+
     @property
     def t(self) -> NDArray[np.float64]:
         return np.asarray(self.time)

@@ -177,3 +177,39 @@ def test_validate_a_rigid_appendage_reports_the_rows_it_has_no_data_for(tmp_path
     assert re.search(r"skip\s+modal coordinate histories.*no flexible appendage", out)
     for row in ("system mass matrix at rest", "central body angular rate history", r"energy balance \(exudyn\)"):
         assert re.search(rf"pass\s+{row}", out), (row, out)
+
+
+def test_validate_a_single_rigid_body_says_what_it_cannot_compare(tmp_path, capsys):
+    """The seed hub alone, no appendage (a single rigid body: no energy or momentum channels).
+    Before: a KeyError traceback. Now the rate history is compared (Euler's equations in the
+    reference, 1e-6 of its range) and the energy and momentum rows say why they are not."""
+    data = seed_data()
+    data["vehicles"]["flexsat"]["appendages"] = []
+    data["simulation"].update({"duration_s": 1.5, "output_step_s": 0.05})
+    scenario = tmp_path / "hub.toml"
+    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
+    assert main(["validate", str(scenario), "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"pass\s+central body angular rate history", out), out
+    for row in (r"energy balance \(exudyn\)", r"angular momentum \(exudyn, torque-free\)"):
+        assert re.search(rf"skip\s+{row}.*single rigid body", out), (row, out)
+
+
+def test_validate_checks_conservation_of_a_torque_free_tree_started_at_rest():
+    """Two hinged panels released from spring preloads of 5 and -3 deg, no load (kinematic tree):
+    the total angular momentum is zero and must stay so, and the spring energy turns into kinetic
+    energy with no work from outside. Before, both rows were left out without a word (zero momentum
+    at the start, no external work). Conservation laws, with the issue's bounds: momentum 1e-9 of
+    the largest |I omega| (measured 1e-14), energy 1e-6 of the largest T (measured 2e-8, Simpson's
+    rule on the 0.05 s samples of the joint power)."""
+    from ggncs_mb.scenario import scenario_from_dict
+    from tests.test_joints import free_floating, hinged_panels
+    from validation.compare import compare
+
+    data = free_floating(hinged_panels("spring", angle1=5.0, angle2=-3.0), loads=[], duration=3.0, step=0.005,
+                         output=0.05)
+    rows = {r.name: r for r in compare(scenario_from_dict(data))[0]}
+    momentum, energy = rows["angular momentum (exudyn, torque-free)"], rows["energy balance (exudyn)"]
+    assert not momentum.skipped and momentum.passed and "exchanged" in momentum.detail
+    assert not energy.skipped and energy.passed and "max T" in energy.detail
+    assert all(r.passed for r in rows.values()), [r for r in rows.values() if not r.passed]

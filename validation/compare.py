@@ -274,6 +274,11 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
             name, worst, 1e-6, "largest difference of any mode, relative to the largest modal range of its appendage"))
     data["modal"] = (t, modal)
 
+    if not all(f"{sc.name}/{c}" in recorder for c in ("kinetic_energy", "elastic_energy", "power_external",
+                                                       "power_damping", "angular_momentum_I")):
+        for name in ("energy balance (exudyn)", "energy balance (reference)", "angular momentum (exudyn, torque-free)"):
+            results.append(not_compared(name, "a single rigid body: its run outputs no energy, power or momentum"))
+        return results, data
     energy = recorder[f"{sc.name}/kinetic_energy"][:, 0] + recorder[f"{sc.name}/elastic_energy"][:, 0]
     work = simpson(recorder[f"{sc.name}/power_external"][:, 0] + recorder[f"{sc.name}/power_damping"][:, 0], x=t)
     if abs(work) > 0:
@@ -287,7 +292,8 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
         for name in ("energy balance (exudyn)", "energy balance (reference)"):
             results.append(not_compared(name, "no work done (W = 0 J): the balance is relative to |W|"
                                         + ("; no motion either" if np.max(np.abs(energy)) <= 0 else "")))
-    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario),
+                                exchanged_momentum(recorder, sc.name)))
     return results, data
 
 
@@ -301,19 +307,33 @@ def external_torques(scenario: Scenario) -> str | None:
     return f"{len(steps)} step_torque load(s) act on the central body" if steps else None
 
 
-def momentum_row(h_I: np.ndarray, external: str | None) -> Comparison:
-    """Conservation of the angular momentum about the centre of mass (exudyn's run), or why not compared."""
+def exchanged_momentum(recorder, name: str) -> float:
+    """The largest |I_system omega_B| over the run (N m s): the angular momentum the central body's
+    rotation carries, which the parts exchange when the total starts at zero."""
+    if f"{name}/system_inertia_G" not in recorder:
+        return 0.0
+    six = recorder[f"{name}/system_inertia_G"]
+    inertia = six[:, [[0, 3, 4], [3, 1, 5], [4, 5, 2]]]
+    return float(np.max(np.linalg.norm(np.einsum("kij,kj->ki", inertia, recorder[f"{name}/omega_B"]), axis=1)))
+
+
+def momentum_row(h_I: np.ndarray, external: str | None, exchanged: float = 0.0) -> Comparison:
+    """Conservation of the angular momentum about the centre of mass (exudyn's run), relative to its
+    value at the start or, when that is zero, to ``exchanged`` (:func:`exchanged_momentum`); or why
+    it is not compared."""
     name = "angular momentum (exudyn, torque-free)"
     if external is not None:
         return not_compared(name, f"{external} (the momentum is not conserved)")
     h0 = float(np.linalg.norm(h_I[0]))
     change = float(np.max(np.linalg.norm(h_I - h_I[0], axis=1)))
-    if h0 <= NO_MOTION_FLOOR:
-        if change <= NO_MOTION_FLOOR:
-            return not_compared(name, "zero at the start and throughout (no wheel spin, nothing moves): "
-                                      "no scale for a relative change")
-        return Comparison(name, float("inf"), 1e-9, f"zero at the start, {change:.3g} N m s later")
-    return Comparison(name, change / h0, 1e-9, "largest relative change")
+    if h0 > NO_MOTION_FLOOR:
+        return Comparison(name, change / h0, 1e-9, "largest relative change")
+    if exchanged > NO_MOTION_FLOOR:
+        return Comparison(name, change / exchanged, 1e-9, "zero at the start: the largest |h| relative to the "
+                                                          "largest |I_system omega_B| (the momentum exchanged)")
+    if change <= NO_MOTION_FLOOR:
+        return not_compared(name, "zero at the start and throughout, nothing turns: no scale for a change")
+    return Comparison(name, float("inf"), 1e-9, f"zero at the start, {change:.3g} N m s later, nothing turns")
 
 
 def moving_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
@@ -414,10 +434,13 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     elif abs(external) > 0:
         results.append(Comparison("energy balance (exudyn)", abs((energy[-1] - energy[0]) - work) / abs(external),
                                   1e-6, "|Delta T - W_external - W_joints| / |W_external|"))
+    elif np.max(energy) > 0:  # springs and wheels exchange energy with no work from outside
+        results.append(Comparison("energy balance (exudyn)", abs((energy[-1] - energy[0]) - work) / np.max(energy),
+                                  1e-6, "no external work: |Delta T - W_joints| / max T"))
     else:
-        results.append(not_compared("energy balance (exudyn)", "no external work (W_external = 0 J): the balance is "
-                                    "relative to it"))
-    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
+        results.append(not_compared("energy balance (exudyn)", "no work done and no motion (W = 0 J, T = 0 J)"))
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario),
+                                exchanged_momentum(recorder, sc.name)))
     return results
 
 
@@ -472,7 +495,8 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     results.append(not_compared("energy balance (exudyn)", "this build outputs no power of its joints and wheel "
                                 "motors: Delta E cannot be balanced"))
     # wheel motors are internal: only step torques change the momentum
-    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario)))
+    results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario),
+                                exchanged_momentum(recorder, sc.name)))
     return results
 
 
