@@ -127,7 +127,7 @@ def _mode_lines(text: str) -> dict[int, str]:
 
 
 def _ffrf_lines(text: str) -> dict[int, str]:
-    table = text.split("what the translational FFRF body")[1]
+    table = text.split("what the FFRF body in exudyn represents")[1]
     return {int(m.group(1)): line for line in table.splitlines() if (m := re.match(r"^\s+(\d+)\s+\d+\.\d{4}", line))}
 
 
@@ -169,15 +169,14 @@ def test_modes_command(tmp_path, capsys):
             printed = f"{float(gm):.3e}"
             assert float(gm) == pytest.approx(float(ref["gen_mass"]) * gm_unit,
                                               rel=half_unit_rel(printed) + half_unit_rel(ref["gen_mass"])), k
+    # the FFRF body with the grids' rotary inertia (offset points) has NASTRAN's frequencies, the torsion mode 5
+    # (no translation at all) included; without the rotary inertia that mode would have no mass, said in words
     ffrf = _ffrf_lines(out)
     assert sorted(ffrf) == list(range(1, 11))
     assert "no translational modal mass" in ffrf[5]
-    f6 = float(ffrf[6].split()[2])
-    assert abs(f6 - float(f06[5]["cycles"])) <= 1e-4 + half_unit_rel(f06[5]["cycles"]) * f6
-    f_max = max(float(r["cycles"]) for r in f06)
-    for k, line in ffrf.items():
-        if k != 5:
-            assert 0.0 < float(line.split()[2]) < 2.0 * f_max, line
+    for k, ref in enumerate(f06, start=1):
+        f_ffrf, cycles = float(ffrf[k].split()[2]), float(ref["cycles"])
+        assert abs(f_ffrf - cycles) <= 1e-4 + (half_unit_rel(ref["cycles"]) + 2.0**-24) * cycles, ffrf[k]
     assert "as an appendage: cantilevered at grid 1" in out
     # the saved SI mode set prints the same table
     assert main(["modes", str(tmp_path / "beam.h5")]) == 0
