@@ -187,6 +187,7 @@ def test_validate_covers_the_joints_build_and_reports_its_second_order_error():
     results = {r.name: r for r in compare(scenario_from_dict(data))[0]}
     assert results["system inertia at the start"].passed
     assert results["coupled eigenfrequencies"].passed
+    assert results["coupled frequencies vs the mode set's cantilever frequencies / NASTRAN"].passed
     assert results["central body angular rate history"].error < 7e-4
     assert results["joint wing angle history"].error < 1e-3
     assert results["modal coordinates of wing"].error < 2e-2

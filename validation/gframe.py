@@ -767,10 +767,12 @@ class GFrameModel:
             M_rot, JE = b.M_rot, b.JE
             if b.turning:
                 eta_b = q[1 + b.cols[b.modal_local]]
-                # M_rot2 and JE2 are symmetric in (i, j): sum_j eta_j X2[i, j] = tensordot(eta, X2, 1)
-                M2_eta = np.tensordot(eta_b, b.M_rot2, axes=1)  # (n_e, ncol, ncol)
-                M_rot = M_rot + np.tensordot(eta_b, b.M_rot1 + M2_eta, axes=1)
-                JE = JE + np.tensordot(eta_b, b.JE1 + np.tensordot(eta_b, b.JE2, axes=1), axes=1)
+                # M_rot2 and JE2 are symmetric in (i, j): sum_j eta_j X2[i, j] = eta @ X2 over the first index
+                n_e = len(eta_b)
+                M2_eta = (eta_b @ b.M_rot2.reshape(n_e, -1)).reshape(b.M_rot1.shape)  # (n_e, ncol, ncol)
+                M_rot = M_rot + (eta_b @ (b.M_rot1 + M2_eta).reshape(n_e, -1)).reshape(M_rot.shape)
+                JE2_eta = (eta_b @ b.JE2.reshape(n_e, -1)).reshape(b.JE1.shape)
+                JE = JE + (eta_b @ (b.JE1 + JE2_eta).reshape(n_e, -1)).reshape(JE.shape)
                 dM_deta = b.M_rot1 + 2.0 * M2_eta  # dM_rot/deta_i
             M_t = Lm.T @ L + M_rot
             M[b.ix] += D.T @ M_t @ D
