@@ -58,12 +58,22 @@ class ModalInvariants:
 
     @classmethod
     def of(cls, masses: FloatArray, x: FloatArray, psi: FloatArray) -> ModalInvariants:
+        """From the point masses (N,), positions (N, 3) and shapes (m, N, 3), by matrix products (the
+        seed's wings have 1911 points with their offset points): the cross-product sums c and d are
+        the antisymmetric parts of a and b."""
+        m = psi.shape[0]
         mx = masses[:, None] * x
         m_psi = masses[None, :, None] * psi
-        b = np.einsum("ina,jnb->ijab", m_psi, psi)
-        return cls(float(masses.sum()), mx.sum(axis=0), m_psi.sum(axis=1), x.T @ mx,
-                   np.einsum("na,inb->iab", mx, psi), b, cross(mx[None], psi).sum(axis=1),
-                   cross(m_psi[:, None], psi[None]).sum(axis=2), np.trace(b, axis1=2, axis2=3))
+        flat = psi.transpose(1, 0, 2).reshape(len(masses), 3 * m)  # (N, 3m)
+        b = (m_psi.transpose(0, 2, 1).reshape(3 * m, -1) @ flat).reshape(m, 3, m, 3).transpose(0, 2, 1, 3)
+        a = (mx.T @ flat).reshape(3, m, 3).transpose(1, 0, 2)
+
+        def axial(t: FloatArray) -> FloatArray:  # sum u x v from sum u v^T over the last two axes
+            return np.stack([t[..., 1, 2] - t[..., 2, 1], t[..., 2, 0] - t[..., 0, 2], t[..., 0, 1] - t[..., 1, 0]],
+                            axis=-1)
+
+        return cls(float(masses.sum()), mx.sum(axis=0), m_psi.sum(axis=1), x.T @ mx, a, np.ascontiguousarray(b),
+                   axial(a), axial(b), np.trace(b, axis1=2, axis2=3))
 
     def first_moment(self, eta: FloatArray) -> FloatArray:
         """(K, 3) sum m p over the deformed grids p = x + u."""
