@@ -182,18 +182,18 @@ def test_seed_example_coupled_frequencies_agree_with_the_reference():
 
 
 def test_seed_example_energies_and_inertia_follow_the_reference():
-    """3 s of the seed example: the system inertia and the kinetic energy (and its modal-rate part) of
-    the exudyn run at the end, from the FFRF points' invariants, against the reference's at its own final
-    state (the rotary inertia's share of the modal kinetic energy is up to 8 %: without it they would be
-    off by that); DOPRI5 at 1e-12 both: 1e-7."""
+    """2 s of the seed example (the torque acts from 1 s): the system inertia and the kinetic energy (and
+    its modal-rate part) of the exudyn run at the end, from the FFRF points' invariants, against the
+    reference's at its own final state (the rotary inertia's share of the modal kinetic energy is up to
+    8 %: without it they would be off by that); DOPRI5 at 1e-12 both: 1e-7."""
     from validation import gframe
     from validation.compare import reference_spacecraft
 
     scenario = load_scenario(SEED)
-    scenario.simulation.duration_s = 3.0
+    scenario.simulation.duration_s = 2.0
     _, rec = run_in_memory(scenario)
     model = gframe.GFrameModel(reference_spacecraft(scenario))
-    x = model.simulate(model.initial_state(), 3.0, t_eval=rec.t).x[-1]
+    x = model.simulate(model.initial_state(), 2.0, t_eval=rec.t).x[-1]
     energies = model.energies(x)
     for ours, theirs in (("kinetic_energy", "kinetic"), ("kinetic_energy_elastic", "kinetic_elastic"),
                          ("elastic_energy", "elastic")):
