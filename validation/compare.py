@@ -246,8 +246,8 @@ def cantilever_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison |
     sources = sorted({app.modeset.source.split(",")[0] or app.modeset.name for app in flexible})
     return Comparison("coupled frequencies vs the mode set's cantilever frequencies / NASTRAN", error, 1e-6,
                       f"{f_fem.size} modes of {len(flexible)} appendage(s) clamped at their frames, exudyn and "
-                      f"the reference against the mode sets' ({'; '.join(sources)}), "
-                      f"{f_fem.min():.4g}-{f_fem.max():.4g} Hz")
+                      f"the reference against the mode sets' frequencies, {f_fem.min():.4g}-{f_fem.max():.4g} Hz "
+                      f"[{'; '.join(sources)}]")
 
 
 def moving_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison | None:
