@@ -419,3 +419,14 @@ def test_the_python_api_prints_no_progress_by_default(tmp_path, capfd):
 
     run_scenario(make_scenario(simulation={"duration_s": 600.0, "output_step_s": 10.0}), tmp_path, plots=False)
     assert capfd.readouterr().err == ""
+
+
+def test_check_describes_a_state_without_elements(tmp_path, capsys):
+    """A circular equatorial orbit of semi_major_axis_km = 1e300 (found by the fuzz test): v^2 is
+    lost beside GM / r and the state reads back as parabolic, so the elements cannot be computed
+    back; check prints the state instead of failing."""
+    data = scenario_dict()
+    data["spacecraft"][0]["orbit"] = {"type": "kepler", "semi_major_axis_km": 1e300, "eccentricity": 0.0,
+                                      "inclination_deg": 0.0}
+    assert main(["check", str(write_scenario(tmp_path, data))]) == 0
+    assert "(no orbital plane)" in capsys.readouterr().out

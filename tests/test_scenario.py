@@ -335,3 +335,24 @@ def test_a_corrupt_mode_set_is_a_clear_error(tmp_path):
     with pytest.raises(ScenarioError) as info:
         load_scenario(_flexible_scenario(tmp_path, "missing.h5"))
     assert "a damaged mode-set file (KeyError" in info.value.messages[0]
+
+
+def test_true_and_false_are_not_numbers():
+    """TOML has booleans; pydantic's lax mode reads true as 1.0 in a float field, so a slip such as
+    raan_deg = true ran as 1 deg. A flag still takes them."""
+    data = scenario_dict()
+    data["spacecraft"][0]["orbit"]["raan_deg"] = True
+    data["spacecraft"][0]["attitude"] = {"q_IB": [True, False, False, False]}
+    assert errors_of(data) == ["spacecraft[0].orbit.raan_deg: expected a number or a text, not true or false",
+                               "spacecraft[0].attitude.q_IB: expected a number or a text, not true or false"]
+    scenario_from_dict(scenario_dict(environment={"gravity": {"model": "point_mass",
+                                                              "gravity_gradient_torque": True}}))
+
+
+def test_union_tags_are_not_in_field_paths():
+    """pydantic names union members in its error paths ('sensors[0].gps.rate_hz',
+    'inertia_kg_m2.list[list[float]][1][1]'); the message gives the path as written in the file."""
+    data = _with_vehicle(sensors=[{"type": "gps", "name": "g", "rate_hz": -1.0}])
+    assert errors_of(data) == ["vehicles.bus.sensors[0].rate_hz: expected greater than 0 (got -1.0)"]
+    data = _with_vehicle(body={"mass_kg": 5.0, "inertia_kg_m2": [[1.0, 0, 0], [0, NAN, 0], [0, 0, 1.0]]})
+    assert errors_of(data)[0] == "vehicles.bus.body.inertia_kg_m2[1][1]: expected a finite number (got nan)"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
 import stat
 import tomllib
 import typing
@@ -215,6 +216,9 @@ def scenario_to_toml(scenario: Scenario) -> str:
     return tomli_w.dumps(scenario.model_dump(mode="json", exclude_none=True))
 
 
+_UNION_MEMBER = re.compile(r"(list|dict|float|int|str|bool|tuple|function-\w+)(\[.*\])?")
+
+
 def _path_text(loc: tuple[Any, ...]) -> str:
     text = ""
     for part in loc:
@@ -255,9 +259,13 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[
     messages = []
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
-        # drop the discriminator tag pydantic inserts into union paths ('orbit.kepler.x' -> 'orbit.x')
+        # drop the tags pydantic inserts into union paths: a discriminator ('orbit.kepler.x' -> 'orbit.x',
+        # 'sensors[2].gps.rate_hz' -> 'sensors[2].rate_hz') and a member type ('inertia_kg_m2.list[float][0]')
         loc = tuple(p for i, p in enumerate(loc)
-                    if not (i > 0 and loc[i - 1] == "orbit" and p in ("kepler", "cartesian")))
+                    if not (i > 0 and loc[i - 1] == "orbit" and p in ("kepler", "cartesian"))
+                    and not (isinstance(p, str) and _UNION_MEMBER.fullmatch(p))
+                    and not (0 < i < len(loc) - 1 and isinstance(loc[i - 1], int) and isinstance(p, str)
+                             and p not in _known_fields(loc[:i])))
         kind = err["type"]
         where = _path_text(loc)
         if kind == "extra_forbidden":
@@ -271,9 +279,12 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[
             messages.append(f"{where}.type: expected 'kepler' or 'cartesian'")
         elif kind == "scenario":
             messages.extend(err["msg"].splitlines())
+        elif kind == "bool":
+            messages.extend(f"{where + '.' if where else ''}{key}: expected a number or a text, not true or false"
+                            for key in err["ctx"]["keys"].split(", "))
         else:
             got = err.get("input")
             text = err["msg"].removeprefix("Value error, ").replace("Input should be", "expected", 1)
             shown = "" if isinstance(got, dict) or got is None or str(got) in text else f" (got {got!r})"
             messages.append(f"{where}: {text}{shown}" if where else text)
-    return messages
+    return list(dict.fromkeys(messages))  # union members can repeat a message

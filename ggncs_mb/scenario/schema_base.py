@@ -4,7 +4,8 @@ names, orientations."""
 from __future__ import annotations
 
 import math
-from typing import Annotated
+import typing
+from typing import Annotated, Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -16,11 +17,35 @@ Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
 
+def _takes_bool(annotation: Any) -> bool:
+    """A field type that has bool (or Any) somewhere in it."""
+    if annotation is bool or annotation is Any:
+        return True
+    return any(_takes_bool(arg) for arg in typing.get_args(annotation))
+
+
+def _holds_bool(value: Any) -> bool:
+    return isinstance(value, bool) or (isinstance(value, list) and any(_holds_bool(v) for v in value))
+
+
 class Section(BaseModel):
     """Base of every table: unknown keys are errors, NaN and infinities are refused in every float
-    field (TOML has `nan` and `inf` literals), values are checked on assignment too."""
+    field (TOML has `nan` and `inf` literals), true and false in every field that is not a flag
+    (pydantic would read them as 1 and 0), values are checked on assignment too."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            fields = cls.model_fields
+            wrong = [key for key, value in data.items()
+                     if key in fields and _holds_bool(value) and not _takes_bool(fields[key].annotation)]
+            if wrong:
+                raise PydanticCustomError("bool", "{keys}: expected a number or a text, not true or false",
+                                          {"keys": ", ".join(wrong)})
+        return data
 
 
 class OrientationSection(Section):
