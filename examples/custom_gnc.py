@@ -9,8 +9,10 @@ The class implements ggncs-mb's GNC interface (see ``ggncs_mb.avionics.gnc``):
   maps each sensor name to the measurements that arrived since the previous call;
 - ``telemetry(self)``: one value per telemetry channel, read at the output instants.
 
-It sees only measurements, never the true state. Run it with ``examples/custom_gnc.toml``
-(``allow_user_code = true`` in its ``[spacecraft.gnc]`` table is the explicit opt-in).
+It sees only measurements, never the true state. Run it with ``examples/custom_gnc.toml``:
+``ggncs run examples/custom_gnc.toml --allow-user-code`` (the command line's flag is the explicit
+opt-in to run this code; ``allow_user_code = true`` in the ``[spacecraft.gnc]`` table says the
+scenario means to use it).
 """
 
 from __future__ import annotations

@@ -4,8 +4,8 @@ is refused with exit status 2 and a message that names the field, or checks (and
 A mutation picks one place of a scenario (a value, a table, an array element) and replaces it with a
 value of the wrong type, NaN, an infinity, a negative, zero, a huge or a tiny number, an empty string
 or array, nests it in an array, or removes it, or adds an unknown key beside it. Most examples go
-through ``ggncs check`` in this process (``main(argv)``, its output captured); a few are run, the
-duration cut to three output steps. What may not happen is a traceback: the CLI turns any
+through ``ggncs check`` in this process (``main(argv)``, its output captured); a few of those that
+pass the check are run, the duration cut to three output steps. What may not happen is a traceback: the CLI turns any
 exception that is not the user's into exit status 1 and a one-line message, so exit status 1 from
 ``check``, or from ``run`` for anything but a diagnosed simulation failure, is a bug found.
 
@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import tomli_w
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from ggncs_mb.cli import main
@@ -166,8 +166,7 @@ def test_a_mutated_scenario_runs_cleanly_or_is_refused(case):
             simulation["duration_s"] = 3 * step
     with tempfile.TemporaryDirectory() as folder:
         scenario = _write(data, folder)
-        if scenario is None:
-            return
+        assume(scenario is not None and _cli(["check", str(scenario)])[0] == 0)  # run what passes the check
         status, err = _cli(["run", str(scenario), "-o", str(Path(folder) / "out"), "-q", "--no-plots"])
     where = f"{name}: {kind} at {_path_text(path)}"
     assert "Traceback" not in err, where
