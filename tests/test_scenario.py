@@ -356,3 +356,26 @@ def test_union_tags_are_not_in_field_paths():
     assert errors_of(data) == ["vehicles.bus.sensors[0].rate_hz: expected greater than 0 (got -1.0)"]
     data = _with_vehicle(body={"mass_kg": 5.0, "inertia_kg_m2": [[1.0, 0, 0], [0, NAN, 0], [0, 0, 1.0]]})
     assert errors_of(data)[0] == "vehicles.bus.body.inertia_kg_m2[1][1]: expected a finite number (got nan)"
+
+
+def test_a_file_that_is_not_a_gravity_field_is_not_echoed(tmp_path):
+    """coefficients_file naming some other text file: the message says what the header lacks,
+    not what the file holds."""
+    (tmp_path / "passwd").write_text("daemon:x:1:1:s3cr3t:/usr/sbin:/usr/sbin/nologin\n")
+    (tmp_path / "fields.txt").write_text("6378136.3, daemon:x:1:1:s3cr3t:/usr/sbin, 7.29e-5, 2, 2, 1\n")
+    for name in ("passwd", "fields.txt"):
+        data = scenario_dict(environment={"gravity": {"model": "spherical_harmonics", "degree": 2,
+                                                      "coefficients_file": name}})
+        path = tmp_path / "s.toml"
+        path.write_text(tomli_w.dumps(data))
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path)
+        (message,) = info.value.messages
+        assert message.startswith(f"environment.gravity: {tmp_path / name}, line 1: ") and "s3cr3t" not in message
+
+
+def test_a_long_wrong_value_is_cut_in_the_message():
+    data = scenario_dict()
+    data["spacecraft"][0]["orbit"]["raan_deg"] = ["x" * 10_000]
+    (message,) = errors_of(data)
+    assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx") and len(message) <= 120

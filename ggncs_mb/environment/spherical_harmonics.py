@@ -137,19 +137,25 @@ _HEADER_NAMES = ("reference radius R [m]", "GM [m^3/s^2]", "rotation rate [rad/s
 _ROW_NAMES = ("degree n", "order m", "C", "S", "sigma C", "sigma S")
 
 
+def _shown(text: str) -> str:
+    """A field as a message shows it: a short one as it is, a longer one by its length only (the
+    file may be any file, and its text is not echoed)."""
+    return repr(text) if len(text) <= 16 else f"a field of {len(text)} characters"
+
+
 def _parse_float(text: str, path: str | os.PathLike[str], line: int, name: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise GravityFileError(path, line, f"field {name!r}: expected a number, got {text!r}") from None
+        raise GravityFileError(path, line, f"field {name!r}: expected a number, got {_shown(text)}") from None
     if not math.isfinite(value):
-        raise GravityFileError(path, line, f"field {name!r}: expected a finite number, got {text!r}")
+        raise GravityFileError(path, line, f"field {name!r}: expected a finite number, got {_shown(text)}")
     return value
 
 
 def _parse_int(text: str, path: str | os.PathLike[str], line: int, name: str) -> int:
     if not _INT_RE.match(text):
-        raise GravityFileError(path, line, f"field {name!r}: expected an integer, got {text!r}")
+        raise GravityFileError(path, line, f"field {name!r}: expected an integer, got {_shown(text)}")
     return int(text)
 
 
@@ -159,7 +165,7 @@ def _parse_header(text: str, path: str | os.PathLike[str]) -> tuple[float, float
         fields.pop()
     if len(fields) < 6:
         raise GravityFileError(path, 1, f"header: expected at least 6 comma-separated fields "
-                               f"({', '.join(_HEADER_NAMES)}, ...), got {len(fields)}: {text.strip()!r}")
+                               f"({', '.join(_HEADER_NAMES)}, ...), got {len(fields)}")
     radius = _parse_float(fields[0], path, 1, _HEADER_NAMES[0])
     gm = _parse_float(fields[1], path, 1, _HEADER_NAMES[1])
     rate = _parse_float(fields[2], path, 1, _HEADER_NAMES[2])

@@ -219,6 +219,12 @@ def scenario_to_toml(scenario: Scenario) -> str:
 _UNION_MEMBER = re.compile(r"(list|dict|float|int|str|bool|tuple|function-\w+)(\[.*\])?")
 
 
+def _short(value: Any) -> str:
+    """repr of a value, cut to 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:57]}..."
+
+
 def _path_text(loc: tuple[Any, ...]) -> str:
     text = ""
     for part in loc:
@@ -285,6 +291,6 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[
         else:
             got = err.get("input")
             text = err["msg"].removeprefix("Value error, ").replace("Input should be", "expected", 1)
-            shown = "" if isinstance(got, dict) or got is None or str(got) in text else f" (got {got!r})"
+            shown = "" if isinstance(got, dict) or got is None or str(got) in text else f" (got {_short(got)})"
             messages.append(f"{where}: {text}{shown}" if where else text)
     return list(dict.fromkeys(messages))  # union members can repeat a message
