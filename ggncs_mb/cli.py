@@ -44,7 +44,7 @@ def _load_results(path: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     scenario, text = _load(args.scenario, args.allow_user_code)
-    from .runner import OutputPathError, file_stem, run_scenario
+    from .runner import OutputPathError, ResultsTooLargeError, file_stem, run_scenario
     from .scenario.instantiate_avionics import AvionicsBuildError
     from .simulation import SimulationError
 
@@ -56,6 +56,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                                keep_failed=args.keep_failed)
     except OutputPathError as exc:  # before anything is built or written
         raise UserError(f"-o: {exc}" if args.output else str(exc)) from None
+    except ResultsTooLargeError as exc:  # before the run, nothing written
+        raise UserError(f"{args.scenario}: {exc}") from None
     except AvionicsBuildError as exc:  # raised while building, before the results file exists
         raise UserError(f"{args.scenario}: {exc}") from None
     except Exception as exc:  # SimulationError (the solver, exudyn, a GNC class) or a bug: one line, exit 1

@@ -22,6 +22,13 @@ class OutputPathError(ValueError):
     """An output folder that cannot take the results (found before anything is built or written)."""
 
 
+class ResultsTooLargeError(ValueError):
+    """A run whose results file would be larger than MAX_RESULTS_BYTES (found before it starts)."""
+
+
+MAX_RESULTS_BYTES = 16 * 2**30  # what a run may write: output samples x values per sample x 8 bytes
+
+
 @dataclass
 class RunOutcome:
     summary: RunSummary
@@ -73,7 +80,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
     (default off). A run that fails leaves nothing unless ``keep_failed``: then the results hold
     what was computed and their status is 'failed' (the error in the 'error' attribute). A run
     stopped by Ctrl-C or SIGTERM keeps what was computed, status 'interrupted'. The output folder
-    is checked (:func:`check_output_dir`, :class:`OutputPathError`) before anything is built.
+    is checked (:func:`check_output_dir`, :class:`OutputPathError`) before anything is built, the
+    size of the results (:class:`ResultsTooLargeError`) before the run.
     """
     out_dir = Path(out_dir)
     stem = file_stem(scenario.scenario.name)
@@ -90,8 +98,15 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
         "exudyn_version": exu.__version__,
     }
     sc_attrs = {sc.name: {"mass_kg": sc.mass, "inertia_B_kg_m2": sc.inertia_B} for sc in built.spacecraft}
+    channels = simulation.channels()
+    samples, values = int(simulation.is_output.sum()), 1 + sum(c.width for specs in channels.values() for c in specs)
+    if samples * values * 8 > MAX_RESULTS_BYTES:
+        raise ResultsTooLargeError(
+            f"simulation.output_step_s: the results would hold {samples:,} samples of {values} values, "
+            f"{samples * values * 8 / 2**30:.3g} GiB; at most {MAX_RESULTS_BYTES / 2**30:g} GiB are written "
+            "(lengthen output_step_s or shorten duration_s)")
     created = [p for p in (out_dir, *out_dir.parents) if not p.exists()]  # removed again if nothing is kept
-    writer = ResultsWriter(out_dir / f"{stem}.h5", metadata, simulation.channels(), sc_attrs)
+    writer = ResultsWriter(out_dir / f"{stem}.h5", metadata, channels, sc_attrs)
     try:
         summary = simulation.run(writer, progress=progress)
     except BaseException as exc:

@@ -430,3 +430,20 @@ def test_check_describes_a_state_without_elements(tmp_path, capsys):
                                       "inclination_deg": 0.0}
     assert main(["check", str(write_scenario(tmp_path, data))]) == 0
     assert "(no orbital plane)" in capsys.readouterr().out
+
+
+def test_a_run_whose_results_would_be_too_large_is_refused(tmp_path, capsys, monkeypatch):
+    """The size is counted before the run: 61 output samples (600 s every 10 s) of time, the 13
+    state values (position 3, velocity 3, q_IB 4, omega_B 3) and 7 of the environment (sun_B 3,
+    eclipse, altitude, latitude, longitude), 8 bytes each: 61 x 21 x 8 = 10248 bytes. A limit one
+    byte under is refused, nothing written; at the size it runs."""
+    import ggncs_mb.runner as runner
+
+    path = write_scenario(tmp_path, scenario_dict())
+    monkeypatch.setattr(runner, "MAX_RESULTS_BYTES", 61 * 21 * 8 - 1)
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: simulation.output_step_s: the results would hold 61 samples of 21 values" in err
+    assert not (tmp_path / "out").exists()
+    monkeypatch.setattr(runner, "MAX_RESULTS_BYTES", 61 * 21 * 8)
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0

@@ -378,4 +378,5 @@ def test_a_long_wrong_value_is_cut_in_the_message():
     data = scenario_dict()
     data["spacecraft"][0]["orbit"]["raan_deg"] = ["x" * 10_000]
     (message,) = errors_of(data)
-    assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx") and len(message) <= 120
+    assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx")
+    assert len(message) <= 120
