@@ -238,6 +238,12 @@ def test_a_fifo_or_a_device_is_not_read(tmp_path):
         with pytest.raises(ScenarioError) as info:
             load_scenario(path)
         assert info.value.messages[0].startswith("not a regular file")
+    huge = tmp_path / "huge.toml"
+    with open(huge, "wb") as handle:  # a sparse file of 17 MiB: a scenario is a page of text
+        handle.truncate(17 * 2**20)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(huge)
+    assert info.value.messages == ["larger than 16 MiB; expected a TOML scenario file"]
 
 
 def _table_scenario(tmp_path, text):
