@@ -44,7 +44,7 @@ def _load_results(path: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     scenario, text = _load(args.scenario, args.allow_user_code)
-    from .runner import OutputPathError, file_stem, run_scenario
+    from .runner import OutputPathError, ResultsTooLargeError, file_stem, run_scenario
     from .scenario.instantiate_avionics import AvionicsBuildError
     from .simulation import SimulationError
 
@@ -56,6 +56,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                                keep_failed=args.keep_failed)
     except OutputPathError as exc:  # before anything is built or written
         raise UserError(f"-o: {exc}" if args.output else str(exc)) from None
+    except ResultsTooLargeError as exc:  # before the run, nothing written
+        raise UserError(f"{args.scenario}: {exc}") from None
     except AvionicsBuildError as exc:  # raised while building, before the results file exists
         raise UserError(f"{args.scenario}: {exc}") from None
     except Exception as exc:  # SimulationError (the solver, exudyn, a GNC class) or a bug: one line, exit 1
@@ -116,8 +118,11 @@ def describe(scenario) -> str:
         r, v = sc.orbit.state_si(planet.gm)
         lines.append(f"  spacecraft {sc.name!r}: central body {body.mass_properties(scenario.base_dir)[0]:g} kg"
                      + (f" (vehicle {sc.vehicle!r})" if sc.vehicle else ""))
-        if np.linalg.norm(np.cross(r, v)) > 0:
-            el = cartesian_to_kepler(r, v, planet.gm)
+        try:
+            el = cartesian_to_kepler(r, v, planet.gm) if np.linalg.norm(np.cross(r, v)) > 0 else None
+        except ValueError:  # a state the elements cannot describe (parabolic to rounding)
+            el = None
+        if el is not None:
             period = orbital_period(el.a, planet.gm) if el.e < 1 else math.nan
             lines.append(f"    orbit a {el.a / 1e3:.3f} km, e {el.e:.6f}, i {math.degrees(el.i):.4f} deg, "
                          f"periapsis altitude {(el.a * (1 - el.e) - planet.equatorial_radius) / 1e3:.1f} km, "

@@ -271,6 +271,12 @@ def test_a_fifo_or_a_device_is_not_read(tmp_path):
         with pytest.raises(ScenarioError) as info:
             load_scenario(path)
         assert info.value.messages[0].startswith("not a regular file")
+    huge = tmp_path / "huge.toml"
+    with open(huge, "wb") as handle:  # a sparse file of 17 MiB: a scenario is a page of text
+        handle.truncate(17 * 2**20)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(huge)
+    assert info.value.messages == ["larger than 16 MiB; expected a TOML scenario file"]
 
 
 def _table_scenario(tmp_path, text):
@@ -368,3 +374,48 @@ def test_a_corrupt_mode_set_is_a_clear_error(tmp_path):
     with pytest.raises(ScenarioError) as info:
         load_scenario(_flexible_scenario(tmp_path, "missing.h5"))
     assert "a damaged mode-set file (KeyError" in info.value.messages[0]
+
+
+def test_true_and_false_are_not_numbers():
+    """TOML has booleans; pydantic's lax mode reads true as 1.0 in a float field, so a slip such as
+    raan_deg = true ran as 1 deg. A flag still takes them."""
+    data = scenario_dict()
+    data["spacecraft"][0]["orbit"]["raan_deg"] = True
+    data["spacecraft"][0]["attitude"] = {"q_IB": [True, False, False, False]}
+    assert errors_of(data) == ["spacecraft[0].orbit.raan_deg: expected a number or a text, not true or false",
+                               "spacecraft[0].attitude.q_IB: expected a number or a text, not true or false"]
+    scenario_from_dict(scenario_dict(environment={"gravity": {"model": "point_mass",
+                                                              "gravity_gradient_torque": True}}))
+
+
+def test_union_tags_are_not_in_field_paths():
+    """pydantic names union members in its error paths ('sensors[0].gps.rate_hz',
+    'inertia_kg_m2.list[list[float]][1][1]'); the message gives the path as written in the file."""
+    data = _with_vehicle(sensors=[{"type": "gps", "name": "g", "rate_hz": -1.0}])
+    assert errors_of(data) == ["vehicles.bus.sensors[0].rate_hz: expected greater than 0 (got -1.0)"]
+    data = _with_vehicle(body={"mass_kg": 5.0, "inertia_kg_m2": [[1.0, 0, 0], [0, NAN, 0], [0, 0, 1.0]]})
+    assert errors_of(data)[0] == "vehicles.bus.body.inertia_kg_m2[1][1]: expected a finite number (got nan)"
+
+
+def test_a_file_that_is_not_a_gravity_field_is_not_echoed(tmp_path):
+    """coefficients_file naming some other text file: the message says what the header lacks,
+    not what the file holds."""
+    (tmp_path / "passwd").write_text("daemon:x:1:1:s3cr3t:/usr/sbin:/usr/sbin/nologin\n")
+    (tmp_path / "fields.txt").write_text("6378136.3, daemon:x:1:1:s3cr3t:/usr/sbin, 7.29e-5, 2, 2, 1\n")
+    for name in ("passwd", "fields.txt"):
+        data = scenario_dict(environment={"gravity": {"model": "spherical_harmonics", "degree": 2,
+                                                      "coefficients_file": name}})
+        path = tmp_path / "s.toml"
+        path.write_text(tomli_w.dumps(data))
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path)
+        (message,) = info.value.messages
+        assert message.startswith(f"environment.gravity: {tmp_path / name}, line 1: ") and "s3cr3t" not in message
+
+
+def test_a_long_wrong_value_is_cut_in_the_message():
+    data = scenario_dict()
+    data["spacecraft"][0]["orbit"]["raan_deg"] = ["x" * 10_000]
+    (message,) = errors_of(data)
+    assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx")
+    assert len(message) <= 120
