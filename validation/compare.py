@@ -231,8 +231,8 @@ def cantilever_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison |
         modal.update(range(start, start + app.modeset.n_modes))
     size = int(mbs.systemData.ODE2Size())
     held = [k for k in range(size) if k not in modal]
-    values = np.asarray(mbs.ComputeODE2Eigenvalues(constrainedCoordinates=held, computeComplexEigenvalues=False,
-                                                   useAbsoluteValues=True)[0])
+    values = np.asarray(mbs.ComputeODE2Eigenvalues(constrainedCoordinates=held, ignoreAlgebraicEquations=True,
+                                                   computeComplexEigenvalues=False, useAbsoluteValues=True)[0])
     f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
     M, K = model.mass_matrix(x0), model.stiffness_matrix()
     f_ref = []
