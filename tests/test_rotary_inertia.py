@@ -4,7 +4,7 @@ References, none computed by the code under test:
 - the seed wing's mode set (fem_modes/solar_array.modeset.h5), whose frequencies and generalized
   masses come from the finite-element eigen-solve of fem_modes/solar_array.py with the grids' 3x3
   rotary inertia in the lumped mass matrix (ModeSet.mass_matrix_6n is that matrix);
-- NASTRAN's own eigenvalues (OP2 LAMA/eigns of the shared beam_modes and satk_bar runs, the torsion
+- NASTRAN's own eigenvalues (OP2 LAMA/eigns of the beam_modes and satk_bar runs in tests/data/nastran, the torsion
   mode of beam_modes is all rotation: CBEAM torsional inertia and no translational mass);
 - the G-frame reference (validation/gframe.py), which holds the grids' rotations in its own terms
   (rotation rate Phi_R eta_dot, 3x3 inertia, the linear field of the rotation), not offset points.
@@ -33,9 +33,7 @@ from tests.helpers import run_in_memory
 ROOT = Path(__file__).resolve().parents[1]
 WING = ROOT / "fem_modes" / "solar_array.modeset.h5"
 SEED = ROOT / "scenarios" / "flexible_satellite.toml"
-NASTRAN = next((p for p in (ROOT / "tests" / "data" / "nastran", ROOT.parent / "shared" / "nastran") if p.is_dir()),
-               ROOT / "tests" / "data" / "nastran")
-needs_nastran = pytest.mark.skipif(not NASTRAN.is_dir(), reason="NASTRAN results neither in tests/data nor ../shared")
+NASTRAN = ROOT / "tests" / "data" / "nastran"
 
 
 def rigid_body_mass(masses: np.ndarray, positions: np.ndarray, inertias: np.ndarray | None = None) -> np.ndarray:
@@ -127,7 +125,6 @@ def test_seed_wing_clamped_in_exudyn_has_the_mode_set_s_frequencies():
     assert f_old[-1] / ms.frequencies_hz[-1] - 1.0 == pytest.approx(0.0449, abs=5e-4)
 
 
-@needs_nastran
 @pytest.mark.parametrize("case", ["beam_modes", "satk_bar"])
 def test_nastran_beam_in_exudyn_has_nastran_s_frequencies(case):
     """NASTRAN's cantilevers through the importer (keeping the CBEAM torsional inertia of beam_modes, the
