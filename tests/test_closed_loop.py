@@ -224,7 +224,7 @@ def test_bad_block_parameters_are_scenario_errors_with_the_field_path(tmp_path):
     vehicle = wheeled(PYRAMID)
     bad_gyro = {**vehicle, "sensors": [IDEAL_SENSORS[0], {**IDEAL_SENSORS[1], "angle_random_walk_deg_rt_h": -0.1}]}
     text = errors_of(free_flyer(bad_gyro, slew_gnc()))
-    assert "vehicles.v.sensors[1].gyro.angle_random_walk_deg_rt_h: expected greater than or equal to 0" in text
+    assert "vehicles.v.sensors[1].angle_random_walk_deg_rt_h: expected greater than or equal to 0" in text
     no_axis = {**vehicle, "wheels": [{k: v for k, v in PYRAMID[0].items() if k != "axis_G"}, *PYRAMID[1:]]}
     assert "vehicles.v.wheels[0].axis_G" in errors_of(free_flyer(no_axis, slew_gnc()))
     unknown_wheel = {**vehicle, "actuators": [{**vehicle["actuators"][0], "wheels": ["rw1", "rw2", "rw9"]}]}
