@@ -447,3 +447,17 @@ def test_a_run_whose_results_would_be_too_large_is_refused(tmp_path, capsys, mon
     assert not (tmp_path / "out").exists()
     monkeypatch.setattr(runner, "MAX_RESULTS_BYTES", 61 * 21 * 8)
     assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+
+
+def test_a_real_exudyn_internal_error_is_one_line(tmp_path):
+    """A torque of 1e300 N m: the first step overflows and exudyn's own gravity connector raises
+    its InternalError ('length = 0'); the process (not only main()) prints one line, exit 1."""
+    data = scenario_dict()
+    data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [1e300, 1e300, 0.0]}]
+    path = write_scenario(tmp_path, data)
+    proc = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(tmp_path / "o")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    (line,) = proc.stderr.splitlines()
+    assert line.startswith("ggncs: the run failed: exudyn stopped at t = ") and "InternalError" in line
+    assert not (tmp_path / "o").exists()
