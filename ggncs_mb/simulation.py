@@ -433,7 +433,7 @@ class Simulation:
                     except exu.ExudynError as exc:  # InternalError, SolverError, ...: one line, the run's place
                         text = next((ln.strip() for ln in str(exc).splitlines() if ln.strip()), "no error text")
                         raise SimulationError(f"exudyn stopped at t = {solver.it.currentTime:.6g} s with "
-                                              f"{type(exc).__name__}: {text}") from None
+                                              f"{type(exc).__name__}: {text}") from exc  # --debug shows both
                     if not solved:
                         raise SimulationError(f"solver {self.sim.solver} failed at t = {solver.it.currentTime:.6g} s: "
                                               f"{solver.GetErrorString() or 'no error text'}")
