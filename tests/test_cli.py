@@ -179,13 +179,10 @@ def _output_cases(tmp_path):
     return cases
 
 
-@pytest.mark.parametrize("case", ["-o names a file", "-o under a file", "<name>.h5 is a folder",
-                                  "unwritable folder", "read-only folder"])
+@pytest.mark.parametrize("case", ["-o names a file", "-o under a file", "<name>.h5 is a folder", "unwritable folder"]
+                         + (["read-only folder"] if os.geteuid() != 0 else []))
 def test_output_paths_are_refused_before_the_run(case, tmp_path, capsys):
-    cases = _output_cases(tmp_path)
-    if case not in cases:
-        pytest.skip("a read-only folder does not stop root")
-    out, what = cases[case]
+    out, what = _output_cases(tmp_path)[case]
     path = write_scenario(tmp_path, scenario_dict())
     before = _tree(tmp_path)
     assert main(["run", str(path), "-o", str(out)]) == 2
