@@ -202,8 +202,9 @@ def test_nan_and_inf_are_refused_in_float_fields(case):
 
 
 def test_run_length_is_bounded_and_the_limit_is_said():
-    """1e300 s at a 60 s output step would ask for 1.7e298 samples; a 1 ns update interval of the
-    held gravity terms over 10 min for 6e11 schedule instants: both refused at load, limit named."""
+    """1e300 s at a 60 s output step would ask for 1.7e298 samples, a fixed step of 1e-300 s over
+    10 min for 6e302 steps (a run that never ends), a 1 ns update interval of the held gravity
+    terms over 10 min for 6e11 schedule instants: all refused at load, the limit named."""
     from ggncs_mb.scenario.schema import MAX_OUTPUT_SAMPLES, MAX_UPDATE_INSTANTS
 
     (message,) = errors_of(scenario_dict(simulation={"duration_s": 1e300, "output_step_s": 60.0}))
@@ -215,6 +216,8 @@ def test_run_length_is_bounded_and_the_limit_is_said():
     (message,) = errors_of(data)
     assert message == (f"environment.gravity.update_interval_s: 6e+11 updates over simulation.duration_s; "
                        f"at most {MAX_UPDATE_INSTANTS:,} are allowed")
+    (message,) = errors_of(scenario_dict(simulation={"duration_s": 600.0, "solver": "rk44", "step_s": 1e-300}))
+    assert message.startswith("simulation: duration_s / step_s = 6e+302 solver steps; at most 1,000,000,000")
     data = _with_vehicle(sensors=[{"type": "gyro", "name": "g", "rate_hz": 1e12}])
     assert any(m.startswith("vehicles.bus.sensors[0].rate_hz: 6e+14 updates") for m in errors_of(data))
 

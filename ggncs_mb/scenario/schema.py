@@ -711,6 +711,7 @@ SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
 ADAPTIVE_SOLVERS = ("dopri5",)
 MAX_OUTPUT_SAMPLES = 10_000_000  # duration_s / output_step_s: 80 MB per float channel component in the results
 MAX_UPDATE_INSTANTS = 10_000_000  # per update interval or rate: the run's schedule is held in memory
+MAX_SOLVER_STEPS = 1_000_000_000  # duration_s / step_s: hours of wall time already
 
 
 class SimulationSection(Section):
@@ -732,6 +733,10 @@ class SimulationSection(Section):
         if self.step_s is not None and self.step_s > self.output_step_s:
             raise PydanticCustomError("step", "step_s ({step}) must not exceed output_step_s ({out})",
                                       {"step": self.step_s, "out": self.output_step_s})
+        if self.step_s is not None and self.duration_s / self.step_s > MAX_SOLVER_STEPS:
+            raise PydanticCustomError(
+                "steps", f"duration_s / step_s = {self.duration_s / self.step_s:.3g} solver steps; at most "
+                f"{MAX_SOLVER_STEPS:,} are allowed (lengthen step_s or shorten duration_s)")
         if self.duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES:
             raise PydanticCustomError(
                 "samples", f"duration_s / output_step_s = {self.duration_s / self.output_step_s:.3g} output samples; "
