@@ -389,3 +389,13 @@ def test_a_long_wrong_value_is_cut_in_the_message():
     (message,) = errors_of(data)
     assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx")
     assert len(message) <= 120
+
+
+def test_a_part_far_outside_any_spacecraft_is_refused():
+    """A wheel placed 1e300 m from the body axes (found by the fuzz test) made the composite inertia
+    overflow and the star tracker divide by a zero radius; positions of parts are bounded to
+    100 km (the ISS spans 109 m)."""
+    data = _with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e300, 0.0])])
+    assert errors_of(data) == ["vehicles.bus.wheels[0].position_G_m: expected coordinates within 100000 m of the "
+                               "origin (the parts of one spacecraft) (got [0.0, 1e+300, 0.0])"]
+    scenario_from_dict(_with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e5, 0.0])]))

@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import Field, model_validator
 from pydantic_core import PydanticCustomError
 
-from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
+from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
 DEG_PER_HOUR = math.radians(1.0) / 3600.0  # rad/s
 ARCSEC = math.radians(1.0 / 3600.0)  # rad
@@ -137,7 +137,7 @@ class MagnetorquersSection(ActuatorBase):
 
 
 class ThrusterSection(Section):
-    position_G_m: Vector3
+    position_G_m: Position_m
     direction_G: Vector3 = Field(description="of the force on the spacecraft (need not be unit length)")
 
     @model_validator(mode="after")

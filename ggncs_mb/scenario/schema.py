@@ -33,7 +33,7 @@ from ..frames.quaternion import matrix_to_quat
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection
-from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
+from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
 MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
 
@@ -204,7 +204,7 @@ class EnvironmentSection(Section):
 class FacetSection(Section):
     area_m2: float = Field(gt=0.0)
     normal_B: Vector3 = Field(description="outward normal in B (need not be unit length)")
-    center_B_m: Vector3 = Field(description="from the centre of mass, in B")
+    center_B_m: Position_m = Field(description="from the centre of mass, in B")
     absorbed: float = Field(1.0, ge=0.0, le=1.0)
     specular: float = Field(0.0, ge=0.0, le=1.0)
     diffuse: float = Field(0.0, ge=0.0, le=1.0)
@@ -269,7 +269,7 @@ class RigidBodySection(Section):
                           "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] with tensor entries (Ixy = -integral of x y dm)")
     mesh: MeshMassSection | None = Field(None, description="mass properties from a mesh, instead of the above")
 
-    center_of_mass_G_m: Vector3 = Field([0.0, 0.0, 0.0], description="of the central body, in its geometric "
+    center_of_mass_G_m: Position_m = Field([0.0, 0.0, 0.0], description="of the central body, in its geometric "
                                         "frame G (whose axes are the body axes B)")
     surface: SurfaceSection | None = Field(None, description="for drag and radiation pressure")
     magnetic_dipole_A_m2: Vector3 = Field([0.0, 0.0, 0.0], description="residual dipole, in B")
@@ -377,7 +377,7 @@ class JointSection(Section):
     """
 
     type: Literal["fixed", "revolute"] = "fixed"
-    position_G_m: Vector3 = [0.0, 0.0, 0.0]
+    position_G_m: Position_m = [0.0, 0.0, 0.0]
     orientation: OrientationSection = OrientationSection()
     state: Literal["locked", "free", "spring", "driven"] = "locked"
     angle_deg: float = 0.0
@@ -415,7 +415,7 @@ class WheelSection(Section):
     """
 
     name: str = Field(pattern=NAME_PATTERN)
-    position_G_m: Vector3 = [0.0, 0.0, 0.0]
+    position_G_m: Position_m = [0.0, 0.0, 0.0]
     axis_G: Vector3
     mass_kg: float = Field(gt=0.0)
     spin_inertia_kg_m2: float = Field(gt=0.0, description="about the spin axis")
@@ -455,7 +455,7 @@ class AppendageSection(Section):
     # rigid
     mass_kg: float | None = Field(None, gt=0.0)
     inertia_kg_m2: list[list[float]] | list[float] | None = Field(None, description="about its centre of mass, in A")
-    center_of_mass_A_m: Vector3 = [0.0, 0.0, 0.0]
+    center_of_mass_A_m: Position_m = [0.0, 0.0, 0.0]
     orientation_in_joint: OrientationSection = Field(
         OrientationSection(), description="the appendage's own axes (of its inertia, centre of mass or mode set) "
                                           "relative to its joint frame; default: the same")

@@ -8,12 +8,23 @@ import typing
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+MAX_SIZE_M = 1e5  # a spacecraft's parts lie within 100 km of its frames' origins (the ISS spans 109 m)
+
+
+def _within_size(value: list[float]) -> list[float]:
+    if any(abs(c) > MAX_SIZE_M for c in value):
+        raise PydanticCustomError("size", f"expected coordinates within {MAX_SIZE_M:g} m of the origin (the "
+                                          "parts of one spacecraft)")
+    return value
+
+
+Position_m = Annotated[list[float], Field(min_length=3, max_length=3), AfterValidator(_within_size)]
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
 
