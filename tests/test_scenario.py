@@ -235,8 +235,9 @@ def test_nan_and_inf_are_refused_in_float_fields(case):
 
 
 def test_run_length_is_bounded_and_the_limit_is_said():
-    """1e300 s at a 60 s output step would ask for 1.7e298 samples; a 1 ns update interval of the
-    held gravity terms over 10 min for 6e11 schedule instants: both refused at load, limit named."""
+    """1e300 s at a 60 s output step would ask for 1.7e298 samples, a fixed step of 1e-300 s over
+    10 min for 6e302 steps (a run that never ends), a 1 ns update interval of the held gravity
+    terms over 10 min for 6e11 schedule instants: all refused at load, the limit named."""
     from ggncs_mb.scenario.schema import MAX_OUTPUT_SAMPLES, MAX_UPDATE_INSTANTS
 
     (message,) = errors_of(scenario_dict(simulation={"duration_s": 1e300, "output_step_s": 60.0}))
@@ -248,6 +249,8 @@ def test_run_length_is_bounded_and_the_limit_is_said():
     (message,) = errors_of(data)
     assert message == (f"environment.gravity.update_interval_s: 6e+11 updates over simulation.duration_s; "
                        f"at most {MAX_UPDATE_INSTANTS:,} are allowed")
+    (message,) = errors_of(scenario_dict(simulation={"duration_s": 600.0, "solver": "rk44", "step_s": 1e-300}))
+    assert message.startswith("simulation: duration_s / step_s = 6e+302 solver steps; at most 1,000,000,000")
     data = _with_vehicle(sensors=[{"type": "gyro", "name": "g", "rate_hz": 1e12}])
     assert any(m.startswith("vehicles.bus.sensors[0].rate_hz: 6e+14 updates") for m in errors_of(data))
 
@@ -419,3 +422,13 @@ def test_a_long_wrong_value_is_cut_in_the_message():
     (message,) = errors_of(data)
     assert message.startswith("spacecraft[0].orbit.raan_deg: expected a valid number (got ['xxx")
     assert len(message) <= 120
+
+
+def test_a_part_far_outside_any_spacecraft_is_refused():
+    """A wheel placed 1e300 m from the body axes (found by the fuzz test) made the composite inertia
+    overflow and the star tracker divide by a zero radius; positions of parts are bounded to
+    100 km (the ISS spans 109 m)."""
+    data = _with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e300, 0.0])])
+    assert errors_of(data) == ["vehicles.bus.wheels[0].position_G_m: expected coordinates within 100000 m of the "
+                               "origin (the parts of one spacecraft) (got [0.0, 1e+300, 0.0])"]
+    scenario_from_dict(_with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e5, 0.0])]))

@@ -33,7 +33,7 @@ from ..frames.quaternion import matrix_to_quat
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection
-from .schema_base import NAME_PATTERN, OrientationSection, Section, Vector3
+from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
 MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
 
@@ -205,7 +205,7 @@ class EnvironmentSection(Section):
 class FacetSection(Section):
     area_m2: float = Field(gt=0.0)
     normal_B: Vector3 = Field(description="outward normal in B (need not be unit length)")
-    center_B_m: Vector3 = Field(description="from the centre of mass, in B")
+    center_B_m: Position_m = Field(description="from the centre of mass, in B")
     absorbed: float = Field(1.0, ge=0.0, le=1.0)
     specular: float = Field(0.0, ge=0.0, le=1.0)
     diffuse: float = Field(0.0, ge=0.0, le=1.0)
@@ -270,7 +270,7 @@ class RigidBodySection(Section):
                           "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] with tensor entries (Ixy = -integral of x y dm)")
     mesh: MeshMassSection | None = Field(None, description="mass properties from a mesh, instead of the above")
 
-    center_of_mass_G_m: Vector3 = Field([0.0, 0.0, 0.0], description="of the central body, in its geometric "
+    center_of_mass_G_m: Position_m = Field([0.0, 0.0, 0.0], description="of the central body, in its geometric "
                                         "frame G (whose axes are the body axes B)")
     surface: SurfaceSection | None = Field(None, description="for drag and radiation pressure")
     magnetic_dipole_A_m2: Vector3 = Field([0.0, 0.0, 0.0], description="residual dipole, in B")
@@ -378,7 +378,7 @@ class JointSection(Section):
     """
 
     type: Literal["fixed", "revolute"] = "fixed"
-    position_G_m: Vector3 = [0.0, 0.0, 0.0]
+    position_G_m: Position_m = [0.0, 0.0, 0.0]
     orientation: OrientationSection = OrientationSection()
     state: Literal["locked", "free", "spring", "driven"] = "locked"
     angle_deg: float = 0.0
@@ -416,7 +416,7 @@ class WheelSection(Section):
     """
 
     name: str = Field(pattern=NAME_PATTERN)
-    position_G_m: Vector3 = [0.0, 0.0, 0.0]
+    position_G_m: Position_m = [0.0, 0.0, 0.0]
     axis_G: Vector3
     mass_kg: float = Field(gt=0.0)
     spin_inertia_kg_m2: float = Field(gt=0.0, description="about the spin axis")
@@ -456,7 +456,7 @@ class AppendageSection(Section):
     # rigid
     mass_kg: float | None = Field(None, gt=0.0)
     inertia_kg_m2: list[list[float]] | list[float] | None = Field(None, description="about its centre of mass, in A")
-    center_of_mass_A_m: Vector3 = [0.0, 0.0, 0.0]
+    center_of_mass_A_m: Position_m = [0.0, 0.0, 0.0]
     orientation_in_joint: OrientationSection = Field(
         OrientationSection(), description="the appendage's own axes (of its inertia, centre of mass or mode set) "
                                           "relative to its joint frame; default: the same")
@@ -714,6 +714,7 @@ SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
 ADAPTIVE_SOLVERS = ("dopri5",)
 MAX_OUTPUT_SAMPLES = 10_000_000  # duration_s / output_step_s: 80 MB per float channel component in the results
 MAX_UPDATE_INSTANTS = 10_000_000  # per update interval or rate: the run's schedule is held in memory
+MAX_SOLVER_STEPS = 1_000_000_000  # duration_s / step_s: hours of wall time already
 
 
 class SimulationSection(Section):
@@ -735,6 +736,10 @@ class SimulationSection(Section):
         if self.step_s is not None and self.step_s > self.output_step_s:
             raise PydanticCustomError("step", "step_s ({step}) must not exceed output_step_s ({out})",
                                       {"step": self.step_s, "out": self.output_step_s})
+        if self.step_s is not None and self.duration_s / self.step_s > MAX_SOLVER_STEPS:
+            raise PydanticCustomError(
+                "steps", f"duration_s / step_s = {self.duration_s / self.step_s:.3g} solver steps; at most "
+                f"{MAX_SOLVER_STEPS:,} are allowed (lengthen step_s or shorten duration_s)")
         if self.duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES:
             raise PydanticCustomError(
                 "samples", f"duration_s / output_step_s = {self.duration_s / self.output_step_s:.3g} output samples; "
