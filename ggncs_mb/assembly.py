@@ -1,12 +1,14 @@
 """Scenario -> exudyn system: each block adds itself.
 
-The exudyn global frame is the inertial frame I of the central body. The planet is a ground
+The exudyn global frame E is the inertial frame I of the central body, moved (generalized-alpha:
+:func:`exudyn_origin_I`) or turned (rotation-vector nodes: :func:`exudyn_frame_C_IE`). The planet is a ground
 object at the origin; each spacecraft is a rigid body (its central body; appendages, wheels and
 the rest join it in later blocks) attracted by the planet's gravity at every solver stage.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,7 +32,7 @@ from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_h
 from .bodies.joint_control import JointControl
 from .bodies.jointed import JointedAppendage, JointedDrives, add_jointed_appendage, gravity_marker
 from .bodies.kinematic_tree import TreeSpacecraft, add_tree_spacecraft
-from .bodies.rigid import RigidBodyItems, add_rigid_body, rigid_body_node_type
+from .bodies.rigid import RigidBodyItems, add_rigid_body, lie_group_frame_C_IE, node_state_I, rigid_body_node_type
 from .environment.gravity import PointMassGravity, ZonalGravity
 from .environment.planets import Planet
 from .environment.probe import EnvironmentProbe
@@ -70,6 +72,7 @@ class BuiltSpacecraft:
     jointed: list[JointedAppendage] = field(default_factory=list)  # appendages on moving joints (joints build)
     gyrostat: GyrostatWheels | None = None  # wheels beside flexible appendages (node and joints builds)
     origin_I: np.ndarray = field(default_factory=lambda: np.zeros(3))  # see :func:`exudyn_origin_I`
+    C_IE: np.ndarray = field(default_factory=lambda: np.eye(3))  # see :func:`exudyn_frame_C_IE`
 
     @property
     def total_mass(self) -> float:
@@ -174,16 +177,21 @@ def build(scenario: Scenario) -> BuiltSystem:
     shared["atmosphere"] = probe.atmosphere
 
     origin_I = exudyn_origin_I(scenario, planet.gm)
-    planet_ground = mbs.CreateGround(referencePosition=list(-origin_I))  # the planet's centre in exudyn's frame
-    planet_marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=planet_ground, localPosition=[0.0, 0.0, 0.0]))
     node_type = rigid_body_node_type(scenario.simulation.solver)
+    C_IE = exudyn_frame_C_IE(scenario, planet.gm, node_type)
+    C_EI = C_IE.T
+    planet_ground = mbs.CreateGround(referencePosition=list(-C_EI @ origin_I))  # the planet's centre in E
+    planet_marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=planet_ground, localPosition=[0.0, 0.0, 0.0]))
+    gravity_E = gravity  # the central gravity exudyn computes, in E
+    if isinstance(gravity, ZonalGravity):
+        gravity_E = dataclasses.replace(gravity, pole_I=tuple(C_EI @ np.asarray(gravity.pole_I)))
 
     built_spacecraft = []
     keep_alive: list[Any] = []
     for instance in scenario.spacecraft:
         vehicle = scenario.vehicle_of(instance)
         r_I, v_I = instance.orbit.state_si(planet.gm)
-        r_exudyn = r_I - origin_I
+        r_exudyn, v_exudyn = C_EI @ (r_I - origin_I), C_EI @ v_I
         hub_mass, hub_inertia, hub_com_G = vehicle.body.mass_properties(base_dir)
         loads = make_perturbations(scenario, vehicle.body, base_dir, shared)
         loads += [StepTorque(np.asarray(load.torque_G_N_m, dtype=float), load.start_s, load.end_s)
@@ -191,11 +199,12 @@ def build(scenario: Scenario) -> BuiltSystem:
         q_IB, omega_B = instance.attitude.initial_state(r_I, v_I)
         C_IB = quat_to_matrix(q_IB)
         if vehicle.is_tree:
+            assert np.array_equal(C_IE, np.eye(3))  # exudyn_frame_C_IE: E is not turned with a tree
             tree = add_tree_spacecraft(mbs, vehicle, hub_mass, hub_inertia, hub_com_G, r_exudyn, v_I, C_IB,
                                        omega_B, instance.name)
             gravity_items = None
             if gravity is not None:
-                gravity_items = add_central_gravity(mbs, planet_marker, tree.com_marker, tree.total_mass, gravity)
+                gravity_items = add_central_gravity(mbs, planet_marker, tree.com_marker, tree.total_mass, gravity_E)
                 keep_alive += gravity_items.keep_alive
             held = [add_held_load_on_tree(mbs, tree.com_body, p) for p in loads]
             control = JointControl.from_scenario(tree, instance, scenario.simulation)
@@ -213,10 +222,11 @@ def build(scenario: Scenario) -> BuiltSystem:
             tank = PropellantTank(hub_mass, hub_inertia, radius)
             hub_mass, hub_inertia = tank.mass_properties(propellant)
         body = add_rigid_body(
-            mbs, hub_mass, hub_inertia, r_exudyn, v_I, C_IB, omega_B, node_type,
+            mbs, hub_mass, hub_inertia, r_exudyn, v_exudyn, C_EI @ C_IB, omega_B, node_type,
             name=instance.name)
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
-        jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_exudyn, v_I, C_IB, omega_B), base_dir)
+        jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_exudyn, v_exudyn, C_EI @ C_IB, omega_B),
+                                         base_dir)
         gyrostat = None
         if vehicle.wheels:
             rigid += [add_rigid_appendage(mbs, body.node, name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
@@ -225,21 +235,22 @@ def build(scenario: Scenario) -> BuiltSystem:
                                            min(0.1, scenario.simulation.output_step_s))
         gravity_items = None
         if gravity is not None:
-            gravity_items = add_node_gravity(mbs, planet_marker, body, rigid, flexible, gravity)
+            gravity_items = add_node_gravity(mbs, planet_marker, body, rigid, flexible, gravity_E)
             keep_alive += gravity_items.keep_alive
             for appendage in jointed:
                 keep_alive += add_central_gravity(mbs, planet_marker, gravity_marker(mbs, appendage), appendage.mass,
-                                                  gravity).keep_alive
+                                                  gravity_E).keep_alive
         # field forces at the centre of mass of the central body and the appendages on its node; in
         # the joints build the moving appendages' share acts there too (left out: its lever arm)
         system_com_B = node_system_com_B(body, rigid, flexible)[1]
-        held = [add_held_load(mbs, body.body, p, system_com_B) for p in loads]
-        actuator_load = add_actuator_load(mbs, body.body, body.body) if _has_avionics(vehicle, instance) else None
+        held = [add_held_load(mbs, body.body, p, system_com_B, C_IE=C_IE) for p in loads]
+        actuator_load = add_actuator_load(mbs, body.body, body.body, C_IE=C_IE) if _has_avionics(vehicle, instance) \
+            else None
         drives = JointedDrives(jointed) if any(a.section.state == "driven" for a in jointed) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
                                                 hub_com_G, gravity=gravity_items, actuator_load=actuator_load,
                                                 propellant=tank, jointed=jointed, joint_control=drives,
-                                                gyrostat=gyrostat, origin_I=origin_I))
+                                                gyrostat=gyrostat, origin_I=origin_I, C_IE=C_IE))
 
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
@@ -306,6 +317,27 @@ def exudyn_origin_I(scenario: Scenario, gm: float) -> np.ndarray:
     return np.asarray(scenario.spacecraft[0].orbit.state_si(gm)[0], dtype=float)
 
 
+def exudyn_frame_C_IE(scenario: Scenario, gm: float, node_type: exu.NodeType) -> np.ndarray:
+    """C_IE, how exudyn's global frame E is turned from I: r_I = origin_I + C_IE r_E.
+
+    With rotation-vector nodes (the explicit solvers), E is turned so that every central body's
+    attitude in E starts far from the identity, where exudyn's Lie-group update loses rotation
+    increments (:mod:`ggncs_mb.bodies.rigid`; tests/test_multibody.py). Not turned (the identity)
+    for generalized-alpha (Euler-parameter nodes, which have no such loss) and in a system with a
+    kinematic tree or an appendage on a moving joint, whose exudyn parts are read in I directly
+    (left out there: a central body starting at the identity keeps the loss)."""
+    if node_type != exu.NodeType.RotationRotationVector:
+        return np.eye(3)
+    attitudes = []
+    for instance in scenario.spacecraft:
+        vehicle = scenario.vehicle_of(instance)
+        if vehicle.is_tree or any(appendage.joint.moves for appendage in vehicle.appendages):
+            return np.eye(3)
+        r_I, v_I = instance.orbit.state_si(gm)
+        attitudes.append(quat_to_matrix(instance.attitude.initial_state(r_I, v_I)[0]))
+    return lie_group_frame_C_IE(attitudes)
+
+
 def _has_avionics(vehicle, instance) -> bool:
     return bool(vehicle.sensors or vehicle.actuators or instance.gnc is not None)
 
@@ -325,12 +357,7 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
             outputs = TreeOutputs(sc)
             six = outputs.derive([outputs.capture(mbs, hub)])["system_inertia_G"][0]
         else:
-            ovt = exu.OutputVariableType
-            hub = BodyState(np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.Position)) + sc.origin_I,
-                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.Velocity)),
-                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.RotationMatrix)).reshape(3, 3),
-                            np.asarray(mbs.GetNodeOutput(sc.body.node, ovt.AngularVelocityLocal)), sc.mass,
-                            sc.inertia_B)
+            hub = BodyState(*node_state_I(mbs, sc.body.node, sc.origin_I, sc.C_IE), sc.mass, sc.inertia_B)
             spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
             six = jointed_sample(mbs, sc, hub)["system_inertia_G"] + spin
         xx, yy, zz, xy, xz, yz = six

@@ -41,7 +41,7 @@ from tqdm import tqdm
 from .assembly import BuiltSpacecraft, BuiltSystem, appendage_own_inertia_B
 from .avionics_outputs import avionics_channels, avionics_sample, make_truth
 from .bodies.held_loads import acts_on_mass
-from .bodies.rigid import set_rigid_body_mass
+from .bodies.rigid import node_state_I, set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
 from .environment.probe import GeodeticOutputs
@@ -253,13 +253,7 @@ class Simulation:
         # the mass is the whole spacecraft's: the field forces (third bodies, harmonics) pull all of it
         if sc.tree is not None:
             return BodyState(*sc.tree.hub_state(mbs), sc.total_mass, sc.inertia_B)
-        ovt = exu.OutputVariableType
-        node = sc.body.node
-        return BodyState(np.asarray(mbs.GetNodeOutput(node, ovt.Position)) + sc.origin_I,
-                         np.asarray(mbs.GetNodeOutput(node, ovt.Velocity)),
-                         np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)).reshape(3, 3),
-                         np.asarray(mbs.GetNodeOutput(node, ovt.AngularVelocityLocal)),
-                         sc.total_mass, sc.inertia_B)
+        return BodyState(*node_state_I(mbs, sc.body.node, sc.origin_I, sc.C_IE), sc.total_mass, sc.inertia_B)
 
     def context(self, t: float) -> EnvironmentContext:
         b = self.built

@@ -203,6 +203,12 @@ def exudyn_mass_matrix(built) -> np.ndarray:
     solver.ComputeMassMatrix(built.mbs)
     matrix = np.asarray(solver.GetSystemMassMatrix())
     solver.FinalizeSolver(built.mbs, settings)
+    sc = built.spacecraft[0]
+    if sc.body is not None:  # the central body's position coordinates from exudyn's turned frame E to I
+        start = int(built.mbs.GetNodeODE2Index(sc.body.node))
+        T = np.eye(matrix.shape[0])
+        T[start:start + 3, start:start + 3] = np.asarray(sc.C_IE).T  # dq_E = C_EI dq_I
+        matrix = T.T @ matrix @ T
     return matrix
 
 

@@ -1,13 +1,14 @@
 """Loads that a pure block computes at its own rate and exudyn holds constant in between.
 
-Each held load is a built-in exudyn ``LoadForceVector`` (global frame, at the centre of mass) and
+Each held load is a built-in exudyn ``LoadForceVector`` (exudyn's global frame E, the force in I
+turned by C_EI: :mod:`ggncs_mb.bodies.rigid`; at the centre of mass) and
 ``LoadTorqueVector`` (body frame) whose vectors the simulation sets between solver calls, so
 nothing of Python runs inside a solver stage.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import exudyn as exu
 import numpy as np
@@ -23,13 +24,19 @@ class HeldLoad:
     torque_load: int | None  # None: a tree's summed torque load carries it (TreeSpacecraft.set_held_loads)
     force_I: np.ndarray
     torque_B: np.ndarray
+    C_IE: np.ndarray = field(default_factory=lambda: np.eye(3))  # exudyn's global frame E in I
 
     def set(self, mbs: exu.MainSystem, force_I: ArrayLike, torque_B: ArrayLike) -> None:
+        """The force (N, in I) and torque (N m, in B) from now on."""
         self.force_I = np.asarray(force_I, dtype=float)
         self.torque_B = np.asarray(torque_B, dtype=float)
-        mbs.SetLoadParameter(self.force_load, "loadVector", self.force_I.tolist())
+        mbs.SetLoadParameter(self.force_load, "loadVector", (self.C_IE.T @ self.force_I).tolist())
         if self.torque_load is not None:
             mbs.SetLoadParameter(self.torque_load, "loadVector", self.torque_B.tolist())
+
+
+def _frame(C_IE: ArrayLike | None) -> np.ndarray:
+    return np.eye(3) if C_IE is None else np.asarray(C_IE, dtype=float)
 
 
 def acts_on_mass(perturbation: object) -> bool:
@@ -38,14 +45,14 @@ def acts_on_mass(perturbation: object) -> bool:
 
 
 def add_held_load(mbs: exu.MainSystem, body: int, perturbation: Perturbation,
-                  system_com_B: ArrayLike = (0.0, 0.0, 0.0)) -> HeldLoad:
+                  system_com_B: ArrayLike = (0.0, 0.0, 0.0), C_IE: ArrayLike | None = None) -> HeldLoad:
     """A held load on the central body: its force at the body's centre of mass, or, for a field
     force, at the system's centre of mass ``system_com_B`` (from the body's, in B), so that a
     uniform field turns nothing about it."""
     at = list(map(float, system_com_B)) if acts_on_mass(perturbation) else [0.0, 0.0, 0.0]
     force = mbs.CreateForce(itemNumber=body, loadVector=[0.0, 0.0, 0.0], localPosition=at, bodyFixed=False)
     torque = mbs.CreateTorque(itemNumber=body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True)
-    return HeldLoad(perturbation, int(force), int(torque), np.zeros(3), np.zeros(3))
+    return HeldLoad(perturbation, int(force), int(torque), np.zeros(3), np.zeros(3), _frame(C_IE))
 
 
 def add_held_load_on_tree(mbs: exu.MainSystem, com_body: int, perturbation: Perturbation) -> HeldLoad:
@@ -67,14 +74,15 @@ class ActuatorLoadSource:
         return np.zeros(0)
 
 
-def add_actuator_load(mbs: exu.MainSystem, force_body: int, torque_body: int | None) -> HeldLoad:
+def add_actuator_load(mbs: exu.MainSystem, force_body: int, torque_body: int | None,
+                      C_IE: ArrayLike | None = None) -> HeldLoad:
     """The held force (on ``force_body``, in I) and torque (on ``torque_body``, in B; None: a tree's
     summed torque load) of a spacecraft's actuators."""
     force = mbs.CreateForce(itemNumber=force_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=False)
     torque = None
     if torque_body is not None:
         torque = int(mbs.CreateTorque(itemNumber=torque_body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
-    return HeldLoad(ActuatorLoadSource(), int(force), torque, np.zeros(3), np.zeros(3))
+    return HeldLoad(ActuatorLoadSource(), int(force), torque, np.zeros(3), np.zeros(3), _frame(C_IE))
 
 
 def held_loads_power(sc, v_I: np.ndarray, omega_B: np.ndarray) -> float:
