@@ -54,7 +54,7 @@ def test_flexible_wing_and_a_motor_driven_wheel_agree_with_the_reference():
     built, rec = run_in_memory(scenario)
     assert built.spacecraft[0].gyrostat is not None and built.spacecraft[0].tree is None
     assert relative_drift(rec["sc/angular_momentum_I"]) < 1e-9
-    model = gframe.GFrameModel(reference_spacecraft(scenario))
+    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
     x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si,
                              wheel_speed={"wheel_1": 3000.0 * np.pi / 30.0})
     states = [model.unpack(x) for x in model.simulate(x0, 20.0, t_eval=rec.t).x]
@@ -154,7 +154,7 @@ def test_validate_covers_the_gyrostat(gyrostat_validation):
     """System inertia (wheels' spin included) to 1e-9, coupled frequencies to 1e-6, hub rate, wheel
     speed and modal histories to 1e-6 of their ranges against the G-frame reference (scipy DOP853 at
     1e-12), each at the row's own tolerance; the angular-momentum row is there and is checked at its
-    own 1e-9 in the test below (it fails: see there), not loosened here."""
+    own 1e-9 in the test below."""
     results = gyrostat_validation
     assert {"system inertia at the start", "coupled eigenfrequencies", "central body angular rate history",
             "wheel wheel_1 speed history", "modal coordinates of wing",
@@ -163,18 +163,15 @@ def test_validate_covers_the_gyrostat(gyrostat_validation):
     assert not failed, failed
 
 
-@pytest.mark.xfail(strict=True, reason="exudyn's gyrostat build loses 3e-8 N m s (2e-9 of the wheel's 15.7 N m s) "
-                   "in the first 0.1 s after a wheel motor switches on; cause not found (issue 10, item 5 report)")
 def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
-    """The motor torque is internal: the angular momentum must hold to the issue's 1e-9. Measured
-    2.0e-9, so the row fails, and this test says so instead of loosening the bound (it was asserted
-    < 1e-8). What was found: the momentum channel equals the reference's own momentum formula
-    applied to exudyn's state to 8e-16, so the loss is in exudyn's state, not in the output; the
-    reference run itself holds it to 8e-16; a node build with a 1 N m step torque switched on and off
-    holds it to 1e-14 after; the loss happens within ~0.1 s of the motor's switch-on (also for a
-    motor on from t = 0), not at its switch-off, grows with the wing's mode count (2 modes 3.7e-10,
-    5 modes 8e-10, 9 modes 2.0e-9) and, with RK44, does not shrink with the step (7.5e-8 at both 1 ms
-    and 0.1 ms): not a truncation error. strict: when it is fixed, this test fails until the marker
-    goes."""
+    """The motor torque is internal: the angular momentum must hold to the issue's 1e-9 (a
+    conservation law, no reference needed). Measured 8.9e-14 (DOPRI5 at 1e-12).
+
+    It measured 2.0e-9 while exudyn's frame was I: validate starts at the identity attitude, where
+    exudyn's Lie-group update of a rotation-vector node loses rotation increments (it takes the
+    composed angle from the quaternion's scalar part alone: ggncs_mb/bodies/rigid.py), so q_IB
+    ended 1.07e-6 rad off and the wheel's 15.7 N m s turned with that error in I. The build now
+    turns exudyn's frame so that the node starts 2 rad from the identity
+    (tests/test_multibody.py::test_a_body_torqued_from_the_identity_turns_as_the_analytic_solution)."""
     row = gyrostat_validation["angular momentum (exudyn, torque-free)"]
     assert row.tolerance == 1e-9 and row.passed, row
