@@ -54,7 +54,7 @@ def test_flexible_wing_and_a_motor_driven_wheel_agree_with_the_reference():
     built, rec = run_in_memory(scenario)
     assert built.spacecraft[0].gyrostat is not None and built.spacecraft[0].tree is None
     assert relative_drift(rec["sc/angular_momentum_I"]) < 1e-9
-    model = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
     x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si,
                              wheel_speed={"wheel_1": 3000.0 * np.pi / 30.0})
     states = [model.unpack(x) for x in model.simulate(x0, 20.0, t_eval=rec.t).x]
@@ -172,6 +172,6 @@ def test_validate_gyrostat_momentum_row_meets_its_bound(gyrostat_validation):
     composed angle from the quaternion's scalar part alone: ggncs_mb/bodies/rigid.py), so q_IB
     ended 1.07e-6 rad off and the wheel's 15.7 N m s turned with that error in I. The build now
     turns exudyn's frame so that the node starts 2 rad from the identity
-    (tests/test_multibody.py::test_a_body_torqued_from_the_identity_turns_as_the_analytic_solution)."""
+    (tests/test_lie_group_frame.py)."""
     row = gyrostat_validation["angular momentum (exudyn, torque-free)"]
     assert row.tolerance == 1e-9 and row.passed, row
