@@ -297,7 +297,8 @@ def test_pd_hold_follows_the_analytic_closed_loop_response():
            "control": {"natural_frequency_hz": fn, "damping_ratio": zeta}}
     _, rec = run_in_memory(scenario_from_dict(free_flyer(vehicle, gnc, duration=40.0, step=0.01, output=period)))
     t, q_IB = rec.t, rec["sc/q_IB"]
-    assert np.max(np.abs(q_IB[:, 1:3])) == 0.0  # about z alone
+    # about z alone, to round-off (1.6e-14 measured: exudyn's frame is turned from I, ggncs_mb/bodies/rigid.py)
+    assert np.max(np.abs(q_IB[:, 1:3])) < 1e-12
     phi = 2.0 * np.arctan2(q_IB[:, 3], q_IB[:, 0]) - phi0
     wn = 2.0 * math.pi * fn
     kp, kd = inertia * wn**2, 2.0 * zeta * wn * inertia
