@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from .bodies.held_loads import held_loads_power
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
-from .jointed_outputs import SYSTEM_CHANNELS, flexible_appendage_channels
+from .jointed_outputs import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
 from .post import flexible_energy as fe
 from .results import ChannelSpec
 
@@ -69,11 +69,10 @@ class NodeBuildOutputs:
             spin = 0.5 * float(np.sum(sc.gyrostat.momenta(t) ** 2 / sc.gyrostat.spin_inertia))
         modal = []
         for app in sc.flexible_appendages:
-            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates)))
-            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t)))
+            modal.append(modal_coordinates(mbs, app.modal_node, _ovt.Coordinates))
+            modal.append(modal_coordinates(mbs, app.modal_node, _ovt.Coordinates_t))
             # explicit solvers compute accelerations only with computeEndOfStepAccelerations (the run sets it)
-            modal.append(np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) if app.output_grids
-                         else None)
+            modal.append(modal_coordinates(mbs, app.modal_node, _ovt.Coordinates_tt) if app.output_grids else None)
         return (v_B, state.omega_B.copy(), state.C_IB, sc.mass, sc.inertia_B, p_external, spin_momentum_B, spin,
                 *modal)
 

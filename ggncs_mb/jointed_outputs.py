@@ -25,6 +25,12 @@ FloatArray = NDArray[np.float64]
 _ovt = exu.OutputVariableType
 
 
+def modal_coordinates(mbs: exu.MainSystem, node: int, variable: exu.OutputVariableType) -> FloatArray:
+    """(n,) a modal node's coordinates, rates or accelerations (``variable``): exudyn gives a float,
+    not an array, for a node of one coordinate (an appendage with ``mode_count = 1``)."""
+    return np.atleast_1d(np.asarray(mbs.GetNodeOutput(node, variable), dtype=float))
+
+
 # the whole spacecraft's, in every multi-body build (node, joints, tree)
 SYSTEM_CHANNELS: tuple[ChannelSpec, ...] = (
     ChannelSpec("angular_momentum_I", 3, "N m s", "I", "angular momentum of the whole spacecraft about its centre "
@@ -96,8 +102,8 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
 
     def flexible_points(app, origin, velocity, C_IA, omega_A, masses, positions_A, shapes_A):
         nonlocal elastic, elastic_kinetic
-        eta = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates))
-        eta_t = np.asarray(mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_t))
+        eta = modal_coordinates(mbs, app.modal_node, _ovt.Coordinates)
+        eta_t = modal_coordinates(mbs, app.modal_node, _ovt.Coordinates_t)
         u_A = positions_A + np.einsum("i,ikl->kl", eta, shapes_A)
         u_t_A = np.einsum("i,ikl->kl", eta_t, shapes_A)
         x = origin + u_A @ C_IA.T
@@ -112,8 +118,7 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
             shapes = app.modeset.shapes[:, k, :3]
             out[f"grid_{app.name}_{grid}_u_A"] = eta @ shapes
             out[f"grid_{app.name}_{grid}_v_A"] = eta_t @ shapes
-            out[f"grid_{app.name}_{grid}_a_A"] = np.asarray(
-                mbs.GetNodeOutput(app.modal_node, _ovt.Coordinates_tt)) @ shapes
+            out[f"grid_{app.name}_{grid}_a_A"] = modal_coordinates(mbs, app.modal_node, _ovt.Coordinates_tt) @ shapes
 
     for app in sc.flexible_appendages:  # on the central body's node, positions and shapes in B
         flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.point_masses, app.positions_B, app.shapes_B)
