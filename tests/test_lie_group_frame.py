@@ -104,3 +104,33 @@ def test_exudyn_frame_starts_every_body_far_from_the_identity():
     C_IE = lie_group_frame_C_IE(attitudes)
     assert min(rotation_angle(C_IE.T @ C_IB) for C_IB in attitudes) > 1.0
     assert np.allclose(lie_group_frame_C_IE([np.eye(3)]).T, start)
+
+
+@pytest.mark.parametrize("step", [0.02, 0.01])
+def test_a_slow_gravity_gradient_pitch_at_fixed_steps_agrees_with_the_pitch_equation(step):
+    """tools/exudyn_lie_group_drift.py's case: a 50 kg panel 3.5 m out on a 1000 kg hub (node build),
+    inertially at rest in a circular 7000 km orbit, pitched by the parts' point-mass pulls to about
+    6e-5 rad/s in 300 s; RK4 at fixed steps against I_zz theta'' = 3 n^2 dI sin(nt - theta)
+    cos(nt - theta), scipy at rtol 1e-11 (as in tests/test_multibody.py, whose quadrupole formula errs
+    by rho / R ~ 1e-6, the bound's scale: 1e-5 of the rate reached). Measured 9.6e-7 at both steps
+    (that formula's error); before the fix 7.4e-5 (20 ms) and 2.0e-4 (10 ms), growing with the
+    number of steps."""
+    from scipy.integrate import solve_ivp
+
+    panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {"type": "fixed", "position_G_m": [1.5, 0, 0]}}
+    scenario = make_scenario(
+        environment={"gravity": {"model": "point_mass"}, "solar_radiation": {"shadow": "none"}},
+        vehicles={"v": {"body": {"mass_kg": 1000.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]},
+                        "appendages": [panel]}},
+        spacecraft=[{"name": "sc", "vehicle": "v", "orbit": {"type": "kepler", "semi_major_axis_km": 7000.0,
+                                                              "eccentricity": 0.0, "inclination_deg": 0.0}}],
+        simulation={"duration_s": 300.0, "solver": "rk44", "step_s": step, "output_step_s": 30.0})
+    built, rec = run_in_memory(scenario)
+    n = np.sqrt(built.planet.gm / 7.0e6**3)
+    x_com = 50.0 * 3.5 / 1050.0
+    offsets = 1000.0 * x_com**2 + 50.0 * (3.5 - x_com) ** 2
+    i_zz = 1000.0 + 66.667 + offsets
+    reference = solve_ivp(lambda t, y: [y[1], 1.5 * n**2 * offsets / i_zz * np.sin(2.0 * (n * t - y[0]))],
+                          (0.0, 300.0), [0.0, 0.0], t_eval=rec.t, rtol=1e-11, atol=1e-14)
+    np.testing.assert_allclose(rec["sc/omega_B"][:, 2], reference.y[1], atol=1e-5 * np.max(np.abs(reference.y[1])))
