@@ -7,10 +7,18 @@ relative difference of that pitch rate from DOPRI5 at 1e-12, which agrees with t
 pitch equation to 1e-6 (tests/test_multibody.py), for RK4 at 20 and 10 ms:
 
 - on the rotation-vector node the explicit solvers use (Lie-group integration): measured 7.4e-5 and
-  2.0e-4, growing with the number of steps rather than shrinking with the step;
+  2.0e-4 while exudyn's frame was I, growing with the number of steps rather than shrinking with
+  the step;
 - on a Tait-Bryan node (NodeType.RotationRxyz, no Lie group): 1.5e-8 at both steps.
 
-For exudyn's developers; run: python tools/exudyn_lie_group_drift.py
+Cause: exudyn's Lie-group composition loses rotation increments while a node's attitude is near
+the identity (it takes the composed angle from the quaternion's scalar part alone;
+ggncs_mb/bodies/rigid.py), and this body starts at the identity and turns slowly. The build now
+turns exudyn's frame so that the node starts 2 rad from the identity: measured -4.7e-11 (20 ms)
+and -4.0e-11 (10 ms) on the rotation-vector node, and the Tait-Bryan node (left at exudyn's frame
+I) -4.8e-11 against the DOPRI5 reference, which the loss had put 1.5e-8 off.
+
+Run: PYTHONPATH=. python tools/exudyn_lie_group_drift.py
 """
 
 from __future__ import annotations
