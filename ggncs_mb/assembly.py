@@ -322,7 +322,7 @@ def exudyn_frame_C_IE(scenario: Scenario, gm: float, node_type: exu.NodeType) ->
 
     With rotation-vector nodes (the explicit solvers), E is turned so that every central body's
     attitude in E starts far from the identity, where exudyn's Lie-group update loses rotation
-    increments (:mod:`ggncs_mb.bodies.rigid`; tests/test_multibody.py). Not turned (the identity)
+    increments (:mod:`ggncs_mb.bodies.rigid`; tests/test_lie_group_frame.py). Not turned (the identity)
     for generalized-alpha (Euler-parameter nodes, which have no such loss) and in a system with a
     kinematic tree or an appendage on a moving joint, whose exudyn parts are read in I directly
     (left out there: a central body starting at the identity keeps the loss)."""
