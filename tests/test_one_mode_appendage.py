@@ -56,3 +56,21 @@ def test_validate_compares_a_one_mode_wing_with_the_reference():
     for name in ("system mass matrix at rest", "coupled eigenfrequencies", "central body angular rate history",
                  "modal coordinate histories"):
         assert rows[name].passed, rows[name]
+
+
+def test_a_one_mode_wing_on_a_free_hinge_follows_the_reference():
+    """The joints build (the wing a body of its own on a revolute joint, generalized-alpha at 1 ms;
+    ggncs_mb/jointed_outputs.py, which crashed on the one-coordinate node too) against the G-frame
+    reference for 5 s of tumbling: hub rate and joint angle within the issue's 1e-6 of their ranges
+    (measured 1.4e-7 and 1.1e-7), modal coordinates within generalized-alpha's second-order error
+    (measured 7.7e-5; bound 4e-4, tests/test_jointed.py's)."""
+    from tests.test_jointed import errors_against_reference, free_floating, wing
+
+    appendage = wing()
+    appendage["mode_count"] = 1
+    appendage["output_grids"] = [104]
+    errors, rec = errors_against_reference(free_floating([appendage], 0.001, duration=5.0), "wing")
+    assert rec["sc/modal_wing"].shape == (len(rec.t), 1)
+    assert rec["sc/grid_wing_104_u_A"].shape == (len(rec.t), 3)
+    assert errors["hub rate"] < 1e-6 and errors["joint angle"] < 1e-6, errors
+    assert errors["modes"] < 4e-4, errors
