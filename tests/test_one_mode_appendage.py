@@ -1,6 +1,8 @@
 """A flexible appendage with ``mode_count = 1``: exudyn gives a one-coordinate node's coordinates as
-a float, not an array, and the outputs (energies, momentum, grid outputs) crashed on it in
-ggncs_mb/post/flexible_energy.kinetic_energy_parts (a matmul of shape (K,) with (1, 3)).
+a float, not an array, and the outputs (energies, momentum, grid outputs) crashed on it: in
+ggncs_mb/post/flexible_energy.kinetic_energy_parts (node build, a matmul of shape (K,) with (1, 3))
+and in ggncs_mb/jointed_outputs.py (joints build, an einsum). Both now read modal nodes through
+``jointed_outputs.modal_coordinates``.
 
 References: conservation of energy and angular momentum (torque-free, undamped), and the
 independent G-frame formulation (validation/gframe.py, scipy DOP853 at 1e-12) for the hub rate and
