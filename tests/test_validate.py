@@ -213,3 +213,35 @@ def test_validate_checks_conservation_of_a_torque_free_tree_started_at_rest():
     assert not momentum.skipped and momentum.passed and "exchanged" in momentum.detail
     assert not energy.skipped and energy.passed and "max T" in energy.detail
     assert all(r.passed for r in rows.values()), [r for r in rows.values() if not r.passed]
+
+
+def _seed_with_torque_window(start_s: float, end_s: float, duration_s: float = 3.0):
+    from ggncs_mb.scenario import scenario_from_dict
+
+    data = seed_data()
+    data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [0.0, 0.0, 1.0],
+                                       "start_s": start_s, "end_s": end_s}]
+    data["simulation"]["duration_s"] = duration_s
+    return scenario_from_dict(data)
+
+
+def test_energy_balance_holds_across_a_torque_switched_on_and_off():
+    """The seed example with its 1 N m on from 0.5 s to 2 s: the energy balance is a conservation law
+    (Delta(T + V) = W) and must hold to the issue's 1e-6 in both formulations. Simpson's rule straight
+    across the switch-off, where the power jumps by tau . omega, was 1.9e-3 off; integrated stretch by
+    stretch with the power just before the switch it is limited by DOPRI5's 1e-12 tolerance and
+    Simpson's h^4 error on the 10 ms samples (measured 9.5e-9)."""
+    from validation.compare import compare
+
+    rows = {r.name: r for r in compare(_seed_with_torque_window(0.5, 2.0))[0]}
+    for name in ("energy balance (exudyn)", "energy balance (reference)"):
+        assert not rows[name].skipped and rows[name].passed, rows[name]
+
+
+def test_energy_balance_says_why_when_a_switch_falls_between_samples():
+    """A switch at 2.005 s, between the 10 ms samples, cannot be integrated across to 1e-6: the row says
+    so instead of failing or passing."""
+    from validation.compare import compare
+
+    rows = {r.name: r for r in compare(_seed_with_torque_window(0.5, 2.005))[0]}
+    assert "between output samples" in rows["energy balance (exudyn)"].skipped

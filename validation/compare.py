@@ -214,7 +214,6 @@ def exudyn_mass_matrix(built) -> np.ndarray:
 
 def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Comparison], dict]:
     """Run both formulations; returns the comparisons and the data for the report's figures."""
-    from scipy.integrate import simpson
 
     from ggncs_mb.assembly import build
     from ggncs_mb.results import MemoryRecorder
@@ -293,8 +292,13 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
             results.append(not_compared(name, "a single rigid body: its run outputs no energy, power or momentum"))
         return results, data
     energy = recorder[f"{sc.name}/kinetic_energy"][:, 0] + recorder[f"{sc.name}/elastic_energy"][:, 0]
-    work = simpson(recorder[f"{sc.name}/power_external"][:, 0] + recorder[f"{sc.name}/power_damping"][:, 0], x=t)
-    if abs(work) > 0:
+    work, off_sample = work_across_switches(
+        t, recorder[f"{sc.name}/power_external"][:, 0] + recorder[f"{sc.name}/power_damping"][:, 0],
+        recorder[f"{sc.name}/omega_B"], scenario.spacecraft[0].loads)
+    if off_sample is not None:
+        for name in ("energy balance (exudyn)", "energy balance (reference)"):
+            results.append(not_compared(name, off_sample))
+    elif abs(work) > 0:
         results.append(Comparison("energy balance (exudyn)", abs((energy[-1] - energy[0]) - work) / abs(work), 1e-6,
                                   "|Delta(T + V) - W_external - W_damping| / |W|"))
         e_ref = np.array([model.energies(x)["total"] for x in (ref.x[0], ref.x[-1])])
@@ -308,6 +312,38 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     results.append(momentum_row(recorder[f"{sc.name}/angular_momentum_I"], external_torques(scenario),
                                 exchanged_momentum(recorder, sc.name)))
     return results, data
+
+
+def work_across_switches(t: np.ndarray, power: np.ndarray, omega_B: np.ndarray, loads) -> tuple[float, str | None]:
+    """The work of ``power`` (W) over the samples ``t`` (s): Simpson's rule on each stretch between the
+    switching instants of the step torques, which jump there (across a jump Simpson errs by ~1e-3).
+
+    A sample at a switching instant holds the power after the switch (the load is on from its
+    ``start_s``, off from its ``end_s``); the stretch before ends at the power before it, which differs
+    by the switched torque's power tau_B . omega_B (the rate is continuous). Returns the work and None,
+    or NaN and the reason when a switch falls between samples (its stretch cannot be split there).
+    """
+    from scipy.integrate import simpson
+
+    jumps: dict[int, np.ndarray] = {}  # sample index -> torque switched on there (B axes, N m)
+    for load in loads:
+        if load.type != "step_torque":
+            continue
+        for instant, sign in ((load.start_s, 1.0), (load.end_s, -1.0)):
+            if instant is None or not t[0] < instant < t[-1]:
+                continue
+            k = int(np.argmin(np.abs(t - instant)))
+            if abs(t[k] - instant) > 1e-9 * max(1.0, abs(instant)):
+                return float("nan"), (f"a step torque switches at {instant:g} s, between output samples: put it on "
+                                      "a sample (a multiple of output_step_s) for the energy balance")
+            jumps[k] = jumps.get(k, np.zeros(3)) + sign * np.asarray(load.torque_G_N_m, dtype=float)
+    work, start = 0.0, 0
+    for k in sorted(jumps):
+        stretch = power[start:k + 1].copy()
+        stretch[-1] -= float(jumps[k] @ omega_B[k])  # the power just before the switch
+        work += float(simpson(stretch, x=t[start:k + 1])) if k > start else 0.0
+        start = k
+    return work + (float(simpson(power[start:], x=t[start:])) if len(t) - start > 1 else 0.0), None
 
 
 NO_FREQUENCIES = "no flexible appendage, spring or drive servo: rigid-body motion only, no frequency to compare"
