@@ -120,6 +120,10 @@ def test_exudyn_symbolic_force_equals_the_model():
     mass = built.spacecraft[0].mass
     # the body's mass reaches the function as the spring's stiffness[0] (so that a burn can change it)
     stiffness = [mass, 0.0, 0.0]
-    force = np.array(symbolic.Evaluate(built.mbs, 0.0, 0, list(r), [0.0] * 3, stiffness, [0.0] * 3, [0.0] * 3))
-    np.testing.assert_allclose(force, -mass * built.gravity.perturbation(r), rtol=1e-12)
+    # exudyn's frame E may be turned from I (rotation-vector nodes: assembly.exudyn_frame_C_IE): the function
+    # takes and returns E components
+    C_IE = built.spacecraft[0].C_IE
+    force_E = np.array(symbolic.Evaluate(built.mbs, 0.0, 0, list(C_IE.T @ r), [0.0] * 3, stiffness, [0.0] * 3,
+                                         [0.0] * 3))
+    np.testing.assert_allclose(C_IE @ force_E, -mass * built.gravity.perturbation(r), rtol=1e-12)
     assert exu.__version__
