@@ -35,10 +35,18 @@ A principal second moment s_k is negative when J_n breaks the triangle inequalit
 inertia rho J L / 2 about a beam axis, as NASTRAN lumps a CBEAM): its two points then get negative
 masses; the sums above hold all the same. Axes with s_k = 0 get no points.
 
+A grid whose mass is off the grid (a first moment s_n = m_n c_n, e.g. a CONM2 mounted with an
+offset: the 6x6 grid mass [[m I, -[s x]], [[s x], J]]) gets its points about its centre of mass
+instead: the grid point itself keeps no mass, a point at x_n + c_n with shapes T_n + R_n x c_n carries
+m_n - sum a, and the pairs at x_n + c_n +- d v_k come from the inertia about the centre of mass,
+J_c = J_n - m_n (|c|^2 I - c c^T). The points' mass, first moment (s_n) and second moment about the
+grid are then the grid's, so sum m Psi_i . Psi_j = Phi_i^T M_n Phi_j with the coupling blocks: the
+translation-rotation coupling m [c x] reaches the FFRF body, and its modal mass is still the mode set's
+generalized mass exactly.
+
 What this still leaves out: the points follow a grid's rotation to first order (R x d, linear in the
 modal coordinates), so the inertia tensor of a grid turns with its elastic rotation to first order
-only, as in any linear-elastic FFRF model; the static moment m r of an offset CONM2, which the
-importer drops (the ModeSet has a 3x3 inertia per grid, no translation-rotation coupling).
+only, as in any linear-elastic FFRF model.
 
 The real grids are the first N points, in the mode set's order, so grid outputs and markers on
 grids keep their indices.
@@ -94,8 +102,8 @@ class PointMasses:
 
 def point_masses(modeset: ModeSet, rotary_inertia: RotaryInertia = "offset_points") -> PointMasses:
     """The points of ``modeset`` (see the module docstring). ``rotary_inertia="left_out"`` is the
-    former translational-only body (grid masses and translations only; modes too stiff), kept to
-    report what the rotary inertia does."""
+    former translational-only body (grid masses at the grids and translations only: no rotary
+    inertia, no first moments; modes too stiff), kept to report what the rotary inertia does."""
     masses = np.asarray(modeset.grid_masses, dtype=float)
     positions = np.asarray(modeset.positions_A, dtype=float)
     T = np.asarray(modeset.shapes[:, :, :3], dtype=float)
@@ -110,8 +118,19 @@ def point_masses(modeset: ModeSet, rotary_inertia: RotaryInertia = "offset_point
     carrying = masses[masses > 0]
     mean_mass = float(carrying.mean()) if carrying.size else 1.0
     extra_mass, extra_pos, extra_shapes, extra_grid = [], [], [], []
+    first = np.asarray(modeset.grid_first_moments, dtype=float)
     for k in range(n):
         J = 0.5 * (modeset.grid_inertias[k] + modeset.grid_inertias[k].T)
+        centre = np.zeros(3)
+        if np.any(first[k]):  # the grid's mass off the grid: its points about its centre of mass c
+            centre = first[k] / masses[k]  # masses[k] > 0: ModeSet refuses a first moment without mass
+            J = J - masses[k] * (float(centre @ centre) * np.eye(3) - np.outer(centre, centre))
+            extra_mass.append(masses[k])
+            extra_pos.append(positions[k] + centre)
+            extra_shapes.append(T[:, k, :] + np.cross(R[:, k, :], centre))
+            extra_grid.append(k)
+            at_centre = len(extra_mass) - 1
+            own[k] = 0.0
         trace = float(np.trace(J))
         if not np.any(J) or trace <= 0.0:
             continue
@@ -124,12 +143,15 @@ def point_masses(modeset: ModeSet, rotary_inertia: RotaryInertia = "offset_point
                 continue
             a = s[axis] / (2.0 * d * d)
             for sign in (1.0, -1.0):
-                offset = sign * d * V[:, axis]
+                offset = centre + sign * d * V[:, axis]
                 extra_mass.append(a)
                 extra_pos.append(positions[k] + offset)
                 extra_shapes.append(T[:, k, :] + np.cross(R[:, k, :], offset))
                 extra_grid.append(k)
-                own[k] -= a
+                if np.any(centre):
+                    extra_mass[at_centre] -= a
+                else:
+                    own[k] -= a
     if not extra_mass:
         return PointMasses(masses.copy(), positions.copy(), T.copy(), grid_index, n, rotary_inertia)
     return PointMasses(np.concatenate([own, extra_mass]), np.vstack([positions, extra_pos]),
