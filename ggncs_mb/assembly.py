@@ -273,8 +273,7 @@ def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItem
         marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
     for app in flexible:
-        n = app.modeset.n_grids  # the real grids, the FFRF body's first points
-        marker = mass_centre_marker(mbs, app.body, app.modeset.grid_masses, app.positions_B[:n], app.shapes_B[:, :n])
+        marker = mass_centre_marker(mbs, app.body, app.point_masses, app.positions_B, app.shapes_B, app.modeset.n_grids)
         items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
     return items
 

@@ -169,37 +169,43 @@ def add_flexible_appendage(mbs: exu.MainSystem, node: int, name: str, modeset: M
                                   stiffness, damping, mass_matrix, tuple(output_grids))
 
 
-def field_force_weights(grid_masses: np.ndarray, positions: np.ndarray, shapes: np.ndarray
+def field_force_weights(masses: np.ndarray, positions: np.ndarray, shapes: np.ndarray, candidates: int | None = None
                         ) -> tuple[np.ndarray, np.ndarray]:
-    """(grid indices, weights) of a few grids whose weighted position is the FFRF body's deformed
+    """(point indices, weights) of a few points whose weighted position is the FFRF body's deformed
     centre of mass, for every deformation: the weights w satisfy sum w = 1, sum w x = c and
-    sum w Psi_i = sum m Psi_i / M for every mode i (1 + 3 + 3 m equations; ``positions`` (N, 3)
-    and ``shapes`` (m, N, 3) in the body's frame). A force F on such a marker then has exactly the
-    generalized forces of F spread over all the grids by mass: a uniform field's pull, frame, moment
-    and modal parts alike. The mass weights themselves satisfy the equations, but exudyn's
-    MarkerSuperElementPosition costs per grid: on the seed's 273-grid wings it made a run 12 times
-    slower; a column-pivoted QR picks 1 + 3 + 3 m independent grids instead."""
-    total = float(grid_masses.sum())
-    rows = np.vstack([np.ones(len(grid_masses)), positions.T, shapes.transpose(0, 2, 1).reshape(-1, len(grid_masses))])
-    target = rows @ (grid_masses / total)
-    _, r, pivots = scipy.linalg.qr(rows, pivoting=True, mode="economic")
-    rank = int(np.sum(np.abs(np.diag(r)) > 1e-10 * abs(r[0, 0])))
-    chosen = np.sort(pivots[:rank])
-    weights, *_ = np.linalg.lstsq(rows[:, chosen], target, rcond=None)
-    if np.max(np.abs(rows[:, chosen] @ weights - target)) > 1e-9 * np.max(np.abs(target)):
-        carrying = np.nonzero(grid_masses > 0.0)[0]  # not reached for a mode set with rank-deficient shapes
-        return carrying, grid_masses[carrying] / total
-    return chosen, weights
+    sum w Psi_i = sum m Psi_i / M for every mode i (1 + 3 + 3 m equations; ``masses`` (P,),
+    ``positions`` (P, 3) and ``shapes`` (m, P, 3) of all the body's points, in its frame: the sums are
+    over all of them). A force F on such a marker then has exactly the generalized forces of F spread
+    over all the points by mass: a uniform field's pull, frame, moment and modal parts alike. The mass
+    weights themselves satisfy the equations, but exudyn's MarkerSuperElementPosition costs per point:
+    on the seed's 273-grid wings it made a run 12 times slower; a column-pivoted QR picks 1 + 3 + 3 m
+    independent points instead, among the first ``candidates`` (the real grids; default all points),
+    and among all points if those cannot reproduce the sums."""
+    masses = np.asarray(masses, dtype=float)
+    total = float(masses.sum())
+    rows = np.vstack([np.ones(len(masses)), positions.T, shapes.transpose(0, 2, 1).reshape(-1, len(masses))])
+    target = rows @ (masses / total)
+    pools = [len(masses)] if candidates is None or candidates >= len(masses) else [int(candidates), len(masses)]
+    for pool in pools:
+        sub = rows[:, :pool]
+        _, r, pivots = scipy.linalg.qr(sub, pivoting=True, mode="economic")
+        rank = int(np.sum(np.abs(np.diag(r)) > 1e-10 * abs(r[0, 0])))
+        chosen = np.sort(pivots[:rank])
+        weights, *_ = np.linalg.lstsq(sub[:, chosen], target, rcond=None)
+        if np.max(np.abs(sub[:, chosen] @ weights - target)) <= 1e-9 * np.max(np.abs(target)):
+            return chosen, weights
+    carrying = np.nonzero(masses != 0.0)[0]  # not reached for a mode set with rank-deficient shapes
+    return carrying, masses[carrying] / total
 
 
-def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, grid_masses: np.ndarray, positions: np.ndarray,
-                       shapes: np.ndarray) -> int:
+def mass_centre_marker(mbs: exu.MainSystem, ffrf_body: int, masses: np.ndarray, positions: np.ndarray,
+                       shapes: np.ndarray, n_grids: int | None = None) -> int:
     """A position marker at an FFRF body's deformed centre of mass on which a force acts as a
-    uniform field's pull on all its grids (:func:`field_force_weights`). ``grid_masses`` (N,),
-    ``positions`` (N, 3) and ``shapes`` (m, N, 3) are the real grids', the FFRF body's first N
-    points: its offset points (:mod:`ggncs_mb.flexible.point_masses`) add nothing to the total mass,
-    the first moment or the modal participations sum m Psi_i, so weights on the grids alone
-    reproduce the whole body's centre of mass and modal participation."""
-    grids, weights = field_force_weights(grid_masses, positions, shapes)
+    uniform field's pull on all its points (:func:`field_force_weights`). ``masses`` (P,),
+    ``positions`` (P, 3) and ``shapes`` (m, P, 3) are all the FFRF body's points (the real grids first,
+    then the offset points of :mod:`ggncs_mb.flexible.point_masses`), in its frame; the marker's
+    points are picked among the first ``n_grids`` when they can reproduce the whole body's centre of
+    mass and modal participation (a mode set with first moments moves mass off the grids)."""
+    grids, weights = field_force_weights(masses, positions, shapes, n_grids)
     return int(mbs.AddMarker(MarkerSuperElementPosition(bodyNumber=ffrf_body, meshNodeNumbers=grids.tolist(),
                                                         weightingFactors=weights.tolist())))

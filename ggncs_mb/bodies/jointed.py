@@ -167,8 +167,9 @@ def gravity_marker(mbs: exu.MainSystem, appendage: JointedAppendage) -> int:
     3 m out swung by a radian within 10 s in a 7000 km orbit)."""
     if not appendage.flexible:
         return int(mbs.AddMarker(MarkerNodePosition(nodeNumber=appendage.node)))
-    modeset = appendage.modeset
-    return mass_centre_marker(mbs, appendage.body, modeset.grid_masses, modeset.positions_A, modeset.shapes[:, :, :3])
+    points = appendage.points
+    return mass_centre_marker(mbs, appendage.body, points.masses, points.positions_A, points.shapes_A,
+                              appendage.modeset.n_grids)
 
 
 @dataclass

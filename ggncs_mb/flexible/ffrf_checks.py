@@ -34,13 +34,15 @@ MIN_TRANSLATIONAL_SHARE = 1e-6
 
 @dataclass(frozen=True)
 class DroppedTerms:
-    rotational_inertia_share: float  # of the trace of the appendage's inertia about the interface
+    rotational_inertia_share: float  # of the trace of the appendage's inertia about the interface (beyond the grid
+    # masses at the grids: rotary inertia and the first moments' part)
     generalized_mass_share: np.ndarray  # (n_modes,) of each mode's generalized mass carried by rotations
     ffrf_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, translational-only FFRF body; NaN: no such mass
     point_mass_frequencies_hz: np.ndarray  # (n_modes,) cantilevered, as the FFRF body with offset points has them
     modal_mass_error: float  # max |Psi^T M Psi - diag(mu)| / max mu of the FFRF body's points
     grids_with_rotary_inertia: int
     n_points: int  # the FFRF body's points: grids and offset points
+    grids_with_first_moment: int = 0  # grids whose mass is off the grid (offset CONM2), held at their centre of mass
 
 
 def dropped_terms(modeset: ModeSet) -> DroppedTerms:
@@ -48,23 +50,23 @@ def dropped_terms(modeset: ModeSet) -> DroppedTerms:
     r = modeset.positions_A - modeset.positions_A[modeset.interface_index]
     point_inertias = np.einsum("ki,ki->k", r, r)[:, None, None] * np.eye(3) - np.einsum("ki,kj->kij", r, r)
     translational_inertia = np.einsum("k,kij->ij", masses, point_inertias)
-    rotational = modeset.grid_inertias.sum(axis=0)
-    total = np.trace(translational_inertia) + np.trace(rotational)
+    # the inertia about the interface of the full 6x6 grid masses (first moments included)
+    total = float(np.trace(modeset.rigid_body_mass(modeset.positions_A[modeset.interface_index])[3:, 3:]))
     T = modeset.shapes[:, :, :3]
-    R = modeset.shapes[:, :, 3:]
     m_trans = np.einsum("ikl,k,jkl->ij", T, masses, T)
-    m_rot = np.einsum("ikl,klm,jkm->ij", R, modeset.grid_inertias, R)
+    m_rot = modeset.modal_mass() - m_trans  # rotary inertia and translation-rotation coupling of the grids
     share = np.diag(m_rot) / np.maximum(np.diag(m_trans) + np.diag(m_rot), 1e-300)
     stiffness = np.diag(modeset.omega**2 * modeset.generalized_masses)
     points = point_masses(modeset)
     m_points = points.modal_mass()
     lam_points = eigh(stiffness, m_points, eigvals_only=True)
     mu = modeset.generalized_masses
-    return DroppedTerms(float(np.trace(rotational) / total) if total > 0 else 0.0, share,
+    return DroppedTerms(float(1.0 - np.trace(translational_inertia) / total) if total > 0 else 0.0, share,
                         _translational_only_frequencies(modeset.omega**2 * mu, m_trans, m_rot),
                         np.sqrt(np.clip(lam_points, 0.0, None)) / (2 * np.pi),
                         float(np.max(np.abs(m_points - np.diag(mu))) / np.max(mu)) if len(mu) else 0.0,
-                        int(np.count_nonzero(np.any(modeset.grid_inertias != 0.0, axis=(1, 2)))), points.n_points)
+                        int(np.count_nonzero(np.any(modeset.grid_inertias != 0.0, axis=(1, 2)))), points.n_points,
+                        int(np.count_nonzero(np.any(modeset.grid_first_moments != 0.0, axis=1))))
 
 
 def _translational_only_frequencies(stiffness: np.ndarray, m_trans: np.ndarray, m_rot: np.ndarray) -> np.ndarray:
@@ -96,7 +98,8 @@ def format_dropped_terms(modeset: ModeSet) -> str:
              f"    held by {d.n_points - modeset.n_grids} offset points beside the {modeset.n_grids} grids "
              "(no added degrees of freedom)",
              f"  modal mass of the points vs the generalized masses: {d.modal_mass_error:.2e} (relative)",
-             "  left out: the static moment of offset CONM2 masses (the importer moves them to their grid)",
+             f"  first moments (masses off their grid, e.g. offset CONM2): {d.grids_with_first_moment} grids, their "
+             "mass held at their centre of mass (translation-rotation coupling kept)",
              "  mode   f [Hz]   f FFRF [Hz]   shift    rotational share of the generalized mass   "
              "f without rotary inertia [Hz]"]
     f_max = float(np.max(modeset.frequencies_hz)) if modeset.n_modes else 0.0

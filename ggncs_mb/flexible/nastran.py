@@ -46,7 +46,8 @@ generalized masses need it), the Simcenter 2019.2 ``beam_modes`` and MSC 2005 ``
 not (their grid-point weight and generalized masses match without it). PARAM,COUPMASS,1 replaces the
 element lumped matrices by coupled (consistent) ones, with translation-rotation and grid-to-grid terms.
 
-The ModeSet can only hold a mass and a 3x3 rotational inertia per grid, so this importer builds:
+The ModeSet holds a mass, a first moment s (the translation-rotation coupling -[s x]) and a 3x3 rotational
+inertia per grid (the 6x6 [[m I, -[s x]], [[s x], J]]), so this importer builds:
 
 - line elements (CBAR, CROD, CONROD, CTUBE, CBEAM): half the element mass to each end (offsets ignored);
   CBEAM also its torsional inertia as above; with ``bar_rotary_inertia=True`` CBAR and CBEAM also the
@@ -55,11 +56,12 @@ The ModeSet can only hold a mass and a 3x3 rotational inertia per grid, so this 
   equal shares of the element mass to the element's grids (this reproduced NASTRAN's lumped mass for the
   rectangular CQUAD4, the CTRIA3, PCOMP shells and the regular CHEXA/CPENTA/CTETRA of the shared models;
   for distorted elements and mid-side grids NASTRAN's shares differ and this is not verified);
-- CONM2: its mass at the grid and its inertia (CID or basic axes, rotated to basic) brought to the grid
-  with the parallel-axis theorem; the static-moment coupling m [r x] of an offset is dropped, i.e. the
-  offset CONM2's centre of mass is moved to its grid (total mass exact, first moment off by m r);
-- CONM1: the mean of its translational diagonal as mass, its rotational 3x3 block as inertia; coupling
-  terms dropped;
+- CONM2: its mass at the grid, its first moment m r (r the offset from the grid, basic) and its inertia
+  (CID or basic axes, rotated to basic) brought to the grid with the parallel-axis theorem: NASTRAN's
+  CONM2 6x6 matrix exactly, so the mass properties (mass, centre of mass, inertia) are the deck's;
+- CONM1: the mean of its translational diagonal as mass, the antisymmetric part of its translation-rotation
+  block as first moment (-[s x]), its rotational 3x3 block as inertia (rotated from CID to basic); a
+  non-isotropic translational block or a symmetric part of the coupling block cannot be held and is noted;
 - PARAM,WTMASS multiplies all of it (as in NASTRAN). Scalar masses (CMASSi, PMASS), NSM bulk cards and
   DMIG M2GG are not lumped: they are listed in ``extra['ignored_mass_cards']`` and warned about.
 
@@ -318,10 +320,12 @@ _LINE = {"CBAR", "CROD", "CONROD", "CTUBE", "CBEAM", "CBEND"}
 
 @dataclass(frozen=True)
 class LumpedMasses:
-    """Grid masses and rotational inertias lumped from the BDF, in model units (after WTMASS), basic axes.
+    """Grid masses, first moments and rotational inertias lumped from the BDF, in model units (after WTMASS),
+    basic axes.
 
-    ``masses`` (N,) and ``inertias`` (N, 3, 3) follow ``grid_ids``; ``inertias`` are about the grids.
-    ``ignored`` lists the mass cards that were not lumped; ``notes`` describe approximations made.
+    ``masses`` (N,), ``first_moments`` (N, 3) (s = m r of the masses mounted off their grid) and ``inertias``
+    (N, 3, 3) follow ``grid_ids``; ``inertias`` are about the grids. ``ignored`` lists the mass cards that
+    were not lumped; ``notes`` describe approximations made.
     """
 
     grid_ids: NDArray[np.int64]
@@ -330,6 +334,7 @@ class LumpedMasses:
     wtmass: float
     ignored: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    first_moments: FloatArray | None = None  # (N, 3); None: zeros
 
 
 def _beam_torsional_inertia_per_length(prop: Any) -> float:
@@ -388,19 +393,22 @@ def lumped_grid_masses(model: Any, grid_ids: Sequence[int] | NDArray[np.int64], 
     n = len(ids)
     masses = np.zeros(n)
     inertias = np.zeros((n, 3, 3))
+    first_moments = np.zeros((n, 3))
     ignored: list[str] = []
     notes: list[str] = []
     missing: dict[int, str] = {}
 
-    def add(nid: int, m: float, inertia: FloatArray | None, card: str) -> None:
+    def add(nid: int, m: float, inertia: FloatArray | None, card: str, first: FloatArray | None = None) -> None:
         k = index.get(int(nid))
         if k is None:
-            if m != 0.0 or (inertia is not None and np.any(inertia)):
+            if m != 0.0 or (inertia is not None and np.any(inertia)) or (first is not None and np.any(first)):
                 missing.setdefault(int(nid), card)
             return
         masses[k] += m
         if inertia is not None:
             inertias[k] += inertia
+        if first is not None:
+            first_moments[k] += first
 
     for eid, elem in sorted(model.elements.items()):
         etype = elem.type
@@ -444,10 +452,7 @@ def lumped_grid_masses(model: Any, grid_ids: Sequence[int] | NDArray[np.int64], 
                 R = _coord_axes_at(model.coords[cid], x_grid) if cid else np.eye(3)
                 r = R @ np.asarray(mass_card.X, float)
             I_grid = R @ I_cid @ R.T + m * (float(r @ r) * np.eye(3) - np.outer(r, r))
-            if np.any(r):
-                notes.append(f"{card}: offset {np.round(r, 6).tolist()} lumped to grid {nid} "
-                             "(parallel-axis inertia; static moment m r dropped)")
-            add(nid, m, I_grid, card)
+            add(nid, m, I_grid, card, m * r)
         elif mass_card.type == "CONM1":
             nid = int(mass_card.Nid())
             M6 = np.asarray(mass_card.mass_matrix, float)  # pyNastran keeps the card's lower triangle
@@ -458,9 +463,14 @@ def lumped_grid_masses(model: Any, grid_ids: Sequence[int] | NDArray[np.int64], 
             cid = int(mass_card.Cid())
             R = _coord_axes_at(model.coords[cid], model.nodes[nid].get_position()) if cid else np.eye(3)
             m = float(np.trace(M6[:3, :3])) / 3.0
-            if np.any(M6[:3, 3:]) or not np.allclose(np.diag(M6[:3, :3]), m):
-                notes.append(f"{card}: non-isotropic or coupled 6x6 mass, kept as mass {m:g} + rotational block")
-            add(nid, m, R @ M6[3:, 3:] @ R.T, card)
+            coupling = R @ M6[:3, 3:] @ R.T  # translation rows, rotation columns, basic: -[s x] for a point mass
+            skew_part = 0.5 * (coupling - coupling.T)
+            s_basic = -np.array([skew_part[2, 1], skew_part[0, 2], skew_part[1, 0]])
+            if not np.allclose(M6[:3, :3], m * np.eye(3)) or np.any(coupling + coupling.T):
+                notes.append(f"{card}: 6x6 mass not of a rigid body's form (translational block not m I or a symmetric "
+                             f"part in the coupling block); kept as mass {m:g}, first moment "
+                             f"{np.round(s_basic, 9).tolist()} and rotational block")
+            add(nid, m, R @ M6[3:, 3:] @ R.T, card, s_basic)
         else:
             ignored.append(card)
 
@@ -474,7 +484,7 @@ def lumped_grid_masses(model: Any, grid_ids: Sequence[int] | NDArray[np.int64], 
         raise NastranImportError(f"{bdf_label}: mass on grids that the eigenvector table does not have: {first}"
                                  f"{' ...' if len(missing) > 5 else ''} ({len(missing)} grids)")
     wtmass = float(getattr(model, "wtmass", 1.0) or 1.0)
-    return LumpedMasses(ids, masses * wtmass, inertias * wtmass, wtmass, ignored, notes)
+    return LumpedMasses(ids, masses * wtmass, inertias * wtmass, wtmass, ignored, notes, first_moments * wtmass)
 
 
 def _case_control_mass_matrices(model: Any) -> list[str]:
@@ -502,12 +512,25 @@ def _inertia_matrix(I6: Sequence[float]) -> FloatArray:
 # modal algebra
 # --------------------------------------------------------------------------------------------------------------
 
-def _modal_mass(shapes: FloatArray, masses: FloatArray, inertias: FloatArray) -> FloatArray:
-    """Phi^T M Phi for shapes (n_modes, N, 6), lumped grid masses (N,) and inertias (N, 3, 3)."""
-    t = shapes[:, :, :3]
-    r = shapes[:, :, 3:]
-    return (np.einsum("ikc,k,jkc->ij", t, masses, t)
-            + np.einsum("ika,kab,jkb->ij", r, inertias, r))
+def _grid_mass_6x6(masses: FloatArray, inertias: FloatArray, first_moments: FloatArray | None = None) -> FloatArray:
+    """(N, 6, 6) lumped grid masses [[m I, -[s x]], [[s x], J]] (as ModeSet.grid_mass_matrices)."""
+    n = len(masses)
+    M6 = np.zeros((n, 6, 6))
+    M6[:, :3, :3] = np.asarray(masses)[:, None, None] * np.eye(3)
+    M6[:, 3:, 3:] = inertias
+    if first_moments is not None:
+        s = np.asarray(first_moments)
+        S = np.zeros((n, 3, 3))
+        S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -s[:, 2], s[:, 1], -s[:, 0]
+        S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = s[:, 2], -s[:, 1], s[:, 0]
+        M6[:, :3, 3:] = -S
+        M6[:, 3:, :3] = S
+    return M6
+
+
+def _modal_mass(shapes: FloatArray, M6: FloatArray) -> FloatArray:
+    """Phi^T M Phi for shapes (n_modes, N, 6) and the lumped 6x6 grid masses (N, 6, 6)."""
+    return np.einsum("ika,kab,jkb->ij", shapes, M6, shapes)
 
 
 def _orthogonality_error(G: FloatArray) -> float:
@@ -545,22 +568,10 @@ def _rigid_body_vectors(positions: FloatArray) -> FloatArray:
     return D
 
 
-def _participation(shapes: FloatArray, masses: FloatArray, inertias: FloatArray, positions: FloatArray) -> FloatArray:
+def _participation(shapes: FloatArray, M6: FloatArray, positions: FloatArray) -> FloatArray:
     """Modal participation factors L = Phi^T M D (n_modes, 6) about the origin of ``positions``."""
     D = _rigid_body_vectors(positions)
-    M6 = np.zeros((len(masses), 6, 6))
-    M6[:, :3, :3] = masses[:, None, None] * np.eye(3)
-    M6[:, 3:, 3:] = inertias
     return np.einsum("ika,kab,kbj->ij", shapes, M6, D)
-
-
-def _rigid_body_mass(masses: FloatArray, inertias: FloatArray, positions: FloatArray) -> FloatArray:
-    """D^T M D (6, 6) about the origin of ``positions``."""
-    D = _rigid_body_vectors(positions)
-    M6 = np.zeros((len(masses), 6, 6))
-    M6[:, :3, :3] = masses[:, None, None] * np.eye(3)
-    M6[:, 3:, 3:] = inertias
-    return np.einsum("kai,kab,kbj->ij", D, M6, D)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -826,9 +837,11 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem | None = Non
     grid_masses = lumped.masses * us.mass_kg
     grid_inertias = np.einsum("ab,kbc,dc->kad", C, lumped.inertias, C) * us.inertia_kgm2
     grid_inertias = 0.5 * (grid_inertias + np.transpose(grid_inertias, (0, 2, 1)))
+    grid_first_moments = lumped.first_moments @ C.T * (us.mass_kg * L)
+    M6 = _grid_mass_6x6(grid_masses, grid_inertias, grid_first_moments)
 
     # generalized masses and re-orthogonalisation in double precision
-    G = _modal_mass(shapes, grid_masses, grid_inertias)
+    G = _modal_mass(shapes, M6)
     g_lumped = np.diag(G).copy()
     if np.any(g_lumped <= 0):
         bad = [int(m) for m in np.asarray(ev.modes)[g_lumped <= 0]]
@@ -869,7 +882,7 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem | None = Non
         shapes_o = _lowdin(shapes, G, target)
     except ValueError as exc:
         raise NastranImportError(f"{op2_label}: eigenvector table {ev.table_name}: {exc}") from None
-    G_after = _modal_mass(shapes_o, grid_masses, grid_inertias)
+    G_after = _modal_mass(shapes_o, M6)
     err_after = _orthogonality_error(G_after)
 
     frequencies = np.sqrt(np.clip(eigns, 0.0, None)) / (2.0 * np.pi)
@@ -896,7 +909,8 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem | None = Non
         "orthogonality_error_after": f"{err_after:.6e}",
         "mass_lumping": "lumped (as COUPMASS=-1): line elements half per end (CBEAM + torsional inertia"
                         + (", CBAR/CBEAM + bending rotary inertia" if bar_rotary_inertia else "")
-                        + "), shells/solids equal shares, CONM2/CONM1 at the grid with parallel-axis inertia",
+                        + "), shells/solids equal shares, CONM2/CONM1 at the grid with their first moment m r "
+                        "and their inertia about the grid (parallel axes)",
         "coupmass": str(coupmass),
         "wtmass": f"{lumped.wtmass:g}",
         "bdf_mass_kg": f"{float(mass) * us.mass_kg:.12e}",
@@ -912,7 +926,7 @@ def modes_from_models(model: Any, op2: Any, units: str | UnitSystem | None = Non
               f"{table_name}, {nmodes} modes, generalized masses from {gm_source.split(' (')[0]}")
     try:
         modeset = ModeSet(op2_ids, positions_A, grid_masses, grid_inertias, shapes_o, frequencies, target,
-                          np.zeros(nmodes), interface_grid, boundary, source, name, extra)
+                          np.zeros(nmodes), interface_grid, boundary, source, name, extra, grid_first_moments)
         selected = modeset.select(count=count, band_hz=band_hz, damping=damping)
     except ModeSetError as exc:
         raise NastranImportError(f"{bdf_label} + {op2_label}: {exc}") from None
@@ -1022,8 +1036,7 @@ def mode_table(modeset: ModeSet) -> ModeTable:
     """
     ms = modeset
     shapes = np.asarray(ms.shapes)
-    masses = np.asarray(ms.grid_masses)
-    inertias = np.asarray(ms.grid_inertias)
+    M6 = ms.grid_mass_matrices()
     pos = np.asarray(ms.positions_A)
     gm = np.asarray(ms.generalized_masses)
     if "fixed_grids" in ms.extra:
@@ -1031,8 +1044,8 @@ def mode_table(modeset: ModeSet) -> ModeTable:
     else:
         excluded = [int(ms.interface_grid)] if ms.boundary == "cantilevered" else []
     keep = ~np.isin(np.asarray(ms.grid_ids), excluded)
-    ref = np.diag(_rigid_body_mass(masses[keep], inertias[keep], pos[keep])).copy()
-    Lp = _participation(shapes, masses, inertias, pos) if ms.n_modes else np.zeros((0, 6))
+    ref = np.diag(ms.rigid_body_mass(grids=keep)).copy()
+    Lp = _participation(shapes, M6, pos) if ms.n_modes else np.zeros((0, 6))
     meff = Lp**2 / gm[:, None] if ms.n_modes else np.zeros((0, 6))
     with np.errstate(divide="ignore", invalid="ignore"):
         frac = np.where(ref > 0, meff / np.where(ref > 0, ref, 1.0), 0.0)
@@ -1040,7 +1053,7 @@ def mode_table(modeset: ModeSet) -> ModeTable:
     fmax = float(np.max(ms.frequencies_hz)) if ms.n_modes else 0.0
     rows = [ModeRow(i + 1, float(ms.frequencies_hz[i]), float(gm[i]), Lp[i], meff[i], frac[i], cum[i],
                     bool(ms.frequencies_hz[i] <= RIGID_BODY_FREQUENCY_RATIO * fmax)) for i in range(ms.n_modes)]
-    G = _modal_mass(shapes, masses, inertias) if ms.n_modes else np.zeros((0, 0))
+    G = _modal_mass(shapes, M6) if ms.n_modes else np.zeros((0, 0))
     bdf_mass = float(ms.extra["bdf_mass_kg"]) if "bdf_mass_kg" in ms.extra else None
     checks = ModeChecks(_orthogonality_error(G), ms.total_mass, bdf_mass, ref, meff.sum(axis=0),
                         frac.sum(axis=0), excluded)
