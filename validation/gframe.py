@@ -47,6 +47,19 @@ A, whose origin is p_G in G and whose rotation relative to G is about the fixed 
 
   This is exactly a gyrostat. For a momentum wheel (axisymmetric about its spin axis) it is exact.
 
+* a **grid's first moment** s = sum m r (kg m, in A: the grid's mass off the grid, an offset CONM2; the coupling
+  block -[s x] of its 6x6 mass) moves with the same linear field as its rotary inertia (below), material at
+  d + (I + [theta x]) r, and adds the cross term of the grid's velocity v_g and the material's rotation about it:
+
+      T_s = v_g . (Omega_K x (s + theta x s) + theta_dot x s),
+
+  exact for that field (M gains L_g^T W + W^T L_g with W = -[(s + theta x s) x] E_K - [s x] Phi_R on the modal
+  columns, up to second order in eta). Its generalized inertia forces come from the virtual power of that
+  material's acceleration (Kane), the terms linear in r: delta v_g . (dOmega_K/dt x Qs + theta_ddot x s +
+  Omega_K x (Omega_K x Qs) + 2 Omega_K x (theta_dot x s)) + delta Omega_K . (Qs x a_g) + delta theta_dot . (s x a_g),
+  Qs = s + theta x s, a_g the grid's acceleration. The point mass m of the grid stays at the grid and its
+  rotary inertia J about the grid (second moment S below), so m, s and J are the grid's 6x6 mass exactly.
+
 * a **grid's rotary inertia** J (3x3, about the grid, in A) with its elastic rotation theta = Phi_R eta: the
   grid's material, of second moment S = tr(J)/2 I - J about the grid (so that J = tr(S) I - S), moves by the
   linear field d -> (I + [theta x]) d of linear finite elements, with velocity Omega_K x (I + [theta x]) d +
@@ -421,7 +434,8 @@ class Spacecraft:
 def modal_mass_check(modes: ModeSet, include_rotation: bool = True) -> tuple[FloatArray, float]:
     """Phi^T M_lumped Phi of a mode set (kg, n x n) and its largest departure from diag(mu), relative to max mu.
 
-    M_lumped holds the grid masses (and, with include_rotation, the grid inertias). Zero departure means the
+    M_lumped holds the grid masses (and, with include_rotation, the grid inertias and the translation-rotation
+    coupling of the grids' first moments: the full 6x6 grid masses). Zero departure means the
     kinetic energy used here (lumped) and the stiffness omega^2 mu (from the generalized masses) describe the
     same cantilevered frequencies.
     """
@@ -431,6 +445,9 @@ def modal_mass_check(modes: ModeSet, include_rotation: bool = True) -> tuple[Flo
     M = T @ (np.repeat(np.asarray(modes.grid_masses), 3)[:, None] * T.T)
     if include_rotation:
         M = M + np.einsum("mka,kab,nkb->mn", phi[:, :, 3:6], np.asarray(modes.grid_inertias), phi[:, :, 3:6])
+        s = np.asarray(modes.grid_first_moments)  # T^T (-[s x]) R + R^T [s x] T = 2 sym(T . (R x s))
+        C = np.einsum("mka,nka->mn", phi[:, :, 0:3], np.cross(phi[:, :, 3:6], s[None]))
+        M = M + C + C.T
     mu = np.asarray(modes.generalized_masses)
     return M, float(np.max(np.abs(M - np.diag(mu))) / np.max(mu))
 
@@ -513,7 +530,8 @@ class _Block:
     """
 
     def __init__(self, carrier: _Carrier, cols: list[int], masses: FloatArray, P_K: FloatArray,
-                 Phi_T: FloatArray | None, modal_local: list[int], J_list: FloatArray, E_list: FloatArray) -> None:
+                 Phi_T: FloatArray | None, modal_local: list[int], J_list: FloatArray, E_list: FloatArray,
+                 first_moments: FloatArray | None = None, Phi_R: FloatArray | None = None) -> None:
         self.carrier = carrier
         self.cols = np.array(cols, dtype=np.int64)
         self.ix = np.ix_(self.cols, self.cols)
@@ -558,6 +576,18 @@ class _Block:
             self.M_rot1 = (np.einsum("kac,kiab,kbd->icd", E_K, A, E_K) + coupling
                            + np.transpose(coupling, (0, 2, 1)))  # (n_e, ncol, ncol)
             self.M_rot2 = np.einsum("kac,kijab,kbd->ijcd", E_K, Q, E_K)  # (n_e, n_e, ncol, ncol)
+        # Grids whose mass is off the grid: first moment s = sum m r about the grid (the 6x6 grid mass's coupling
+        # -[s x]); their material at d + (I + [theta x]) r adds T_s = v_g . (Omega_K x (s + theta x s) + theta_dot x s)
+        # (see the module docstring). Kept for those grids only: indices, s, Phi_R (n_s, 3, n_e).
+        self.s_idx = np.zeros(0, dtype=np.int64)
+        if first_moments is not None and np.any(first_moments):
+            self.s_idx = np.nonzero(np.any(np.asarray(first_moments) != 0.0, axis=1))[0]
+            self.s = np.asarray(first_moments, dtype=float)[self.s_idx]
+            self.s_cross = skew(self.s)
+            self.Phi_R_s = np.asarray(Phi_R, dtype=float)[self.s_idx]
+            W0 = np.zeros((len(self.s_idx), 3, self.ncol))  # -[s x] E_m: the theta_dot columns of W
+            W0[:, :, self.modal_local] = -self.s_cross @ self.Phi_R_s
+            self.W_modal = W0
 
 
 class GFrameModel:
@@ -649,7 +679,9 @@ class GFrameModel:
                     E = np.zeros((1, 3, len(cols)))
                     J_grid = np.zeros((1, 3, 3))
                 block = _Block(carrier, cols, np.asarray(ms.grid_masses), np.asarray(ms.positions_A), Phi_T,
-                               modal_local, J_grid, E)
+                               modal_local, J_grid, E,
+                               np.asarray(ms.grid_first_moments) if a.include_rotation else None,
+                               np.ascontiguousarray(phi[:, :, 3:6].transpose(1, 2, 0)))
                 self.K_int[sl] = ms.omega ** 2 * ms.generalized_masses
                 self.D_int[sl] = 2.0 * ms.damping_ratios * ms.omega * ms.generalized_masses
                 modal_k.extend(range(sl.start, sl.stop))
@@ -775,6 +807,18 @@ class GFrameModel:
                 JE = JE + (eta_b @ (b.JE1 + JE2_eta).reshape(n_e, -1)).reshape(JE.shape)
                 dM_deta = b.M_rot1 + 2.0 * M2_eta  # dM_rot/deta_i
             M_t = Lm.T @ L + M_rot
+            if len(b.s_idx):
+                # T_s = u~^T L_g^T W u~ with W = -[Qs x] E_K - [s x] E_m, Qs = s + theta x s
+                eta_b = q[1 + b.cols[b.modal_local]]
+                Qs = b.s + _cross(b.Phi_R_s @ eta_b, b.s)
+                L_g = L.reshape(b.N, 3, b.ncol)[b.s_idx]
+                W_s = b.W_modal.copy()
+                Qs_cross = skew(Qs)
+                W_s[:, :, 3:6] = -Qs_cross
+                if b.has_joint:
+                    W_s[:, :, 6] = -Qs_cross[:, :, 2]  # -[Qs x] e_z
+                X = np.einsum("kac,kad->cd", L_g, W_s)
+                M_t = M_t + X + X.T
             M[b.ix] += D.T @ M_t @ D
             if not velocity_terms:
                 continue
@@ -792,6 +836,21 @@ class GFrameModel:
                     a_v = a_v + 2.0 * thd * (e @ _EZ_CROSS_T)
             a_v = a_v + 2.0 * (s_dot @ W.T)
             h_t = Lm.T @ a_v.reshape(-1)
+            if len(b.s_idx):
+                # virtual power of the offset material (linear in r): delta v_g . (alpha_v x Qs + Omega x (Omega x
+                # Qs) + 2 Omega x (theta_dot x s)) + delta Omega_K . (Qs x a_v,g) + delta theta_dot . (s x a_v,g)
+                Omega = omega_K + thd * np.array([0.0, 0.0, 1.0])
+                theta_dot = b.Phi_R_s @ u_t[b.modal_local]
+                acc = _cross(Omega, _cross(Omega, Qs)) + 2.0 * _cross(Omega, _cross(theta_dot, b.s))
+                if b.has_joint:
+                    acc = acc + _cross(thd * (_EZ_CROSS_T @ omega_K), Qs)
+                h_t += np.einsum("kac,ka->c", L_g, acc)
+                a_g = a_v[b.s_idx]
+                t_K = _cross(Qs, a_g).sum(axis=0)
+                h_t[3:6] += t_K
+                if b.has_joint:
+                    h_t[6] += t_K[2]
+                h_t[b.modal_local] += np.einsum("kan,ka->n", b.Phi_R_s, _cross(b.s, a_g))
             # rotational inertias
             H = JE @ u_t
             if b.has_joint:
