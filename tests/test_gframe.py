@@ -17,6 +17,7 @@ that a wrong or missing term gives.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -118,9 +119,14 @@ def _elements(model: GFrameModel, q: np.ndarray, u: np.ndarray) -> tuple[list, l
         eta_dot = u[6 + sl.start:6 + sl.stop]
         for g in range(ms.n_grids):
             d_A = ms.positions_A[g] + ms.shapes[:, g, 0:3].T @ eta
+            J_g, S = ms.grid_inertias[g], _skew(ms.shapes[:, g, 3:6].T @ eta)
+            s_g = np.asarray(ms.grid_first_moments[g]) if app.include_rotation else np.zeros(3)
+            if np.any(s_g):  # the grid's mass off the grid: at its centre of mass c = s / m, moved by the linear
+                c = s_g / ms.grid_masses[g]  # field (I + [theta x]) c, its inertia J_c about c (parallel axes)
+                d_A = d_A + (np.eye(3) + S) @ c
+                J_g = J_g - ms.grid_masses[g] * (c @ c * np.eye(3) - np.outer(c, c))
             points.append((ms.grid_masses[g], origin_I + C_IA @ d_A))
             if app.include_rotation:
-                J_g, S = ms.grid_inertias[g], _skew(ms.shapes[:, g, 3:6].T @ eta)
                 theta_dot = ms.shapes[:, g, 3:6].T @ eta_dot
                 rots.append((J_g, C_IA, theta_dot))
                 # its material (second moment S about the grid, J = tr(S) I - S) displaced by the linear field
@@ -203,6 +209,37 @@ def kitchen() -> tuple[GFrameModel, FloatArray]:
         psi={"rw": 1.0}, wheel_speed={"rw": 30.0},
     )
     return model, x
+
+
+@pytest.fixture(scope="module")
+def kitchen_offset(kitchen: tuple[GFrameModel, FloatArray]) -> tuple[GFrameModel, FloatArray]:
+    """The kitchen with the array's grids' mass off the grids (first moments s = m c, |c| up to 0.15 m, their
+    inertia about the grid by parallel axes from an inertia about c), as offset CONM2s give."""
+    model, x = kitchen
+    rng = np.random.default_rng(RNG_SEED + 7)
+    apps = []
+    for app in model.spacecraft.appendages:
+        if app.name == "array":
+            ms = app.modes
+            c = 0.15 * rng.uniform(-1.0, 1.0, (ms.n_grids, 3))
+            c[0] = 0.0  # the interface grid
+            m = np.asarray(ms.grid_masses)[:, None]
+            J = np.asarray(ms.grid_inertias) + m[:, :, None] * (np.einsum("ki,ki->k", c, c)[:, None, None] * np.eye(3)
+                                                               - np.einsum("ki,kj->kij", c, c))
+            app = dataclasses.replace(app, modes=dataclasses.replace(ms, grid_inertias=J, grid_first_moments=m * c))
+        apps.append(app)
+    return GFrameModel(dataclasses.replace(model.spacecraft, appendages=tuple(apps))), x
+
+
+def test_first_moments_mass_matrix_and_velocity_terms(kitchen_offset: tuple[GFrameModel, FloatArray]) -> None:
+    """With the grids' mass off the grids (an offset CONM2's static moment m r): M is still the Hessian of the
+    kinetic energy of mass points written in this file (each grid's mass at its centre of mass, carried by the
+    grid's rotation, with its inertia about that point), and h satisfies Lagrange's equations of that energy;
+    the mass properties are those of the points. The same checks and bounds as for the grids without offsets."""
+    model, _ = kitchen_offset
+    assert model.spacecraft.appendages[0].modes.has_first_moments
+    test_mass_matrix_is_kinetic_energy_hessian(kitchen_offset)
+    test_velocity_terms_satisfy_lagrange(kitchen_offset)
 
 
 # ----------------------------------------------------------------------------------------------------------
