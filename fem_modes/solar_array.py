@@ -283,7 +283,11 @@ class FEModel:
     ``grid_ids`` (N,), ``xyz_A`` (N, 3) m; ``elements`` (E, 4) rows [eid, pid, grid a, grid b];
     ``orientation_A`` (3,) the CBAR orientation vector of every element; ``point_masses`` (N,) kg and
     ``point_inertias`` (N, 3, 3) kg m^2: the non-structural lumped masses (cells, fittings) at the
-    grids; ``clamped_grid`` the grid whose 6 DOF are fixed; ``groups`` element-id lists by member kind.
+    grids, inertias about the grids; ``point_first_moments`` (N, 3) kg m (default zeros): their first
+    moments s = m c about the grids, for a mass mounted off its grid (centre of mass c from the grid):
+    the 6x6 grid mass [[m I, -[s x]], [[s x], J]] of a rigid body attached to the grid, as NASTRAN's
+    offset CONM2; ``clamped_grid`` the grid whose 6 DOF are fixed; ``groups`` element-id lists by
+    member kind.
     """
 
     grid_ids: IntArray
@@ -296,6 +300,7 @@ class FEModel:
     orientation_A: FloatArray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
     groups: dict[str, list[int]] = field(default_factory=dict)
     nonstructural_groups: dict[str, float] = field(default_factory=dict)
+    point_first_moments: FloatArray | None = None
 
     @property
     def n_grids(self) -> int:
@@ -347,13 +352,29 @@ class FEModel:
         m, J = self.structural_lumps()
         return m + self.point_masses, J + self.point_inertias
 
+    def lumped_first_moments(self) -> FloatArray:
+        """(N, 3) kg m: the first moments of the point masses about their grids (zeros when none)."""
+        if self.point_first_moments is None:
+            return np.zeros((self.n_grids, 3))
+        return np.asarray(self.point_first_moments, dtype=float)
+
+    def _add_first_moments(self, M: FloatArray) -> None:
+        """Add the translation-rotation coupling blocks -[s x] (T rows, R columns) and [s x] of each grid."""
+        for k, sk in enumerate(self.lumped_first_moments()):
+            if np.any(sk):
+                S = np.array([[0.0, -sk[2], sk[1]], [sk[2], 0.0, -sk[0]], [-sk[1], sk[0], 0.0]])
+                M[6 * k:6 * k + 3, 6 * k + 3:6 * k + 6] -= S
+                M[6 * k + 3:6 * k + 6, 6 * k:6 * k + 3] += S
+
     def mass_lumped(self) -> FloatArray:
-        """Lumped 6N x 6N mass matrix (block diagonal per grid: m I3, then the inertia tensor)."""
+        """Lumped 6N x 6N mass matrix (block diagonal per grid: m I3, the inertia tensor about the grid and
+        the coupling blocks of the point masses' first moments, :attr:`point_first_moments`)."""
         m, J = self.lumped_grid_masses()
         M = np.zeros((self.n_dof, self.n_dof))
         for k in range(self.n_grids):
             M[6 * k:6 * k + 3, 6 * k:6 * k + 3] = m[k] * np.eye(3)
             M[6 * k + 3:6 * k + 6, 6 * k + 3:6 * k + 6] = J[k]
+        self._add_first_moments(M)
         return M
 
     def mass_consistent(self) -> FloatArray:
@@ -366,6 +387,7 @@ class FEModel:
         for k in range(self.n_grids):
             M[6 * k:6 * k + 3, 6 * k:6 * k + 3] += self.point_masses[k] * np.eye(3)
             M[6 * k + 3:6 * k + 6, 6 * k + 3:6 * k + 6] += self.point_inertias[k]
+        self._add_first_moments(M)
         return M
 
     def free_dofs(self) -> IntArray:
@@ -755,7 +777,7 @@ def to_modeset(model: FEModel, modes: Modes, damping: float = 0.005, name: str =
     return ModeSet(model.grid_ids, model.xyz_A, m, J, modes.shapes.reshape(n, model.n_grids, 6),
                    modes.frequencies_hz, modes.generalized_masses, np.full(n, damping), model.clamped_grid,
                    "cantilevered", source or "ggncs-mb fem_modes/solar_array.py (own FE, lumped mass, SI)",
-                   name, dict(extra or {}))
+                   name, dict(extra or {}), model.lumped_first_moments())
 
 
 def write_bdf(model: FEModel, path: str | Path, n_modes: int = 9, mass_model: str = "lumped",
@@ -817,13 +839,16 @@ def write_bdf(model: FEModel, path: str | Path, n_modes: int = 9, mass_model: st
         m, J = model.point_masses, model.point_inertias
     eid0 = 10 ** int(np.ceil(np.log10(len(model.elements) + 1)) + 1)
     k = 0
-    for g, mk, Jk in zip(model.grid_ids, m, J, strict=True):
+    first = model.lumped_first_moments()
+    for g, mk, Jk, sk in zip(model.grid_ids, m, J, first, strict=True):
         if mk == 0.0 and not np.any(Jk):
             continue
         k += 1
+        X = sk / mk if np.any(sk) else np.zeros(3)  # a first moment: the CONM2 at its centre of mass, offset X
+        Jk = Jk - mk * (float(X @ X) * np.eye(3) - np.outer(X, X))  # and its inertia about that point
         # CONM2 stores the inertia matrix as [[I11, -I21, -I31], [-I21, I22, -I32], [-I31, -I32, I33]]
         inertia = [Jk[0, 0], -Jk[1, 0], Jk[1, 1], -Jk[2, 0], -Jk[2, 1], Jk[2, 2]]
-        bdf.add_conm2(eid0 + k, int(g), float(mk), cid=0, X=[0.0, 0.0, 0.0], I=[float(c) for c in inertia])
+        bdf.add_conm2(eid0 + k, int(g), float(mk), cid=0, X=[float(c) for c in X], I=[float(c) for c in inertia])
     bdf.add_spc1(1, "123456", [model.clamped_grid])
     bdf.add_eigrl(10, nd=n_modes, norm="MASS")
     path = Path(path)
