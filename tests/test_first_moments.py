@@ -291,3 +291,33 @@ def test_modes_command_no_longer_lists_the_static_moment_as_left_out(beam, tmp_p
     out = capsys.readouterr().out
     assert "static moment" not in out and "left out: the static" not in out
     assert "first moments (masses off their grid, e.g. offset CONM2): 2 grids" in out
+
+
+def test_nastran_conm1_coupling_is_its_first_moment(tmp_path):
+    """A CONM1 holding a rigid body's 6x6 mass (NASTRAN QRG: M_TR = -m [c x] below the translations, lower
+    triangle on the card) in a rotated CID: the importer's first moment is m C c in basic (C the CID's axes),
+    its rotational block turned to basic; a coupling block with a symmetric part cannot be a first moment and
+    is noted."""
+    from pyNastran.bdf.bdf import read_bdf
+
+    from ggncs_mb.flexible import nastran as nas
+
+    model = read_bdf(str(SATK_BDF), xref=False, debug=None)
+    model.add_cord2r(50, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0])  # x_50 = y, y_50 = -x
+    m, c50 = 1.5, np.array([0.5, -1.0, 2.0])
+    C = np.array([[0.0, -c50[2], c50[1]], [c50[2], 0.0, -c50[0]], [-c50[1], c50[0], 0.0]])
+    J50 = _inertia_at_grid(m, np.array([[3.0, 0.2, 0.0], [0.2, 2.0, 0.1], [0.0, 0.1, 4.0]]), c50)
+    M6 = np.block([[m * np.eye(3), -m * C], [m * C, J50]])
+    model.add_conm1(10, 4, np.tril(M6), cid=50)
+    skewed = np.block([[np.eye(3), np.diag([0.0, 0.0, 0.0])], [np.diag([0.1, 0.0, 0.0]), np.eye(3)]])
+    model.add_conm1(11, 5, np.tril(skewed), cid=0)  # M41 alone: a symmetric coupling part
+    path = tmp_path / "satk_conm1.bdf"
+    model.write_bdf(str(path), size=16)
+    bdf = nas.read_bdf_model(path)
+    ids = np.array(sorted(bdf.nodes))
+    lumped = nas.lumped_grid_masses(bdf, ids)
+    R50 = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])  # columns: x_50, y_50, z_50 in basic
+    k4 = int(np.nonzero(ids == 4)[0][0])
+    np.testing.assert_allclose(lumped.first_moments[k4], m * R50 @ c50, rtol=0, atol=1e-12)
+    assert not any("CONM1 10" in note for note in lumped.notes)
+    assert any("CONM1 11" in note for note in lumped.notes)

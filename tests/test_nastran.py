@@ -368,8 +368,8 @@ def test_total_mass_against_mass_properties(modesets: dict[str, ModeSet], key: s
 @pytest.mark.filterwarnings("ignore:CONM2 .* inertia method for CID != 0 is not implemented")
 def test_wtmass_and_conm2_offset_inertia(tmp_path: Path) -> None:
     """CONM2 with offset and inertia, in basic (CID 0), in a rotated CORD2R, and at a basic location (CID -1),
-    plus PARAM,WTMASS: the grid inertia is I_cg + m (|r|^2 1 - r r^T) (parallel axes), all scaled by WTMASS;
-    [MP] (which applies WTMASS too) gives the same total mass."""
+    plus PARAM,WTMASS: the grid inertia is I_cg + m (|r|^2 1 - r r^T) (parallel axes) and the first moment m r,
+    all scaled by WTMASS; [MP] (which applies WTMASS too) gives the same total mass."""
     from pyNastran.bdf.bdf import read_bdf
     from pyNastran.bdf.mesh_utils.mass_properties import mass_properties
 
@@ -407,7 +407,11 @@ def test_wtmass_and_conm2_offset_inertia(tmp_path: Path) -> None:
     mass, _, _ = mass_properties(m2)
     assert lumped.masses.sum() == pytest.approx(mass, rel=1e-12)  # CONM1 mass = trace(M_tt) / 3 in both
     assert lumped.wtmass == 0.5
-    assert any("CONM2 7" in note for note in lumped.notes)
+    # the static moment m r of each offset CONM2 is kept (it was dropped: the mass moved to its grid), x WTMASS
+    np.testing.assert_allclose(lumped.first_moments[k3], 0.5 * 5.0 * r, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lumped.first_moments[k7], 0.5 * 2.0 * r50, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lumped.first_moments[k6], 0.5 * 1.0 * r9, rtol=0, atol=1e-12)
+    assert not np.any(lumped.first_moments[k5])  # the CONM1 has no translation-rotation coupling
 
 
 # ------------------------------------------------------------------------------------------------------------
