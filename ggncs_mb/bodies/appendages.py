@@ -8,7 +8,9 @@ reference frame is that node and whose modal coordinates are a generic node of t
 The flexible body is built from the mode set's point masses (:mod:`ggncs_mb.flexible.point_masses`):
 the grids with their translational mode shapes and, for each grid with rotary inertia, up to six
 offset points that follow the grid's rotation (shapes T + R x d) and carry its 3x3 inertia, the
-grid's own mass reduced by theirs. They are brought into the central body's node frame through the
+grid's own mass reduced by theirs; a grid whose mass is off the grid (a first moment, an offset
+CONM2) has its mass at its centre of mass c (shapes T + R x c) and those points about c, so the
+translation-rotation coupling of its 6x6 mass is kept. They are brought into the central body's node frame through the
 joint, and exudyn's ``ObjectFFRFreducedOrderInterface`` computes the modal invariants from their
 masses; the modal mass Psi^T M Psi is then the mode set's generalized mass (rotations included) and,
 with the modal stiffness omega^2 mu, the cantilevered modes are the mode set's. The offset points
