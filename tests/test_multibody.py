@@ -244,7 +244,8 @@ def test_modes_command_options(tmp_path, capsys):
     printed = [float(m.group(1)) for m in re.finditer(r"^\s+\d+\s+(\d+\.\d{4}) Hz$", out, re.M)]
     np.testing.assert_allclose(printed, f_ref, rtol=1e-6, atol=5e-5)
     assert "66 boundary DOF (11 grids), 39 fixed-interface modes" in out
-    assert "as an appendage: refused:" in out and "cannot be a flexible" in out
+    flat = " ".join(out.split())  # the reason is wrapped at 118 columns, where depends on the checkout's path length
+    assert "as an appendage: refused:" in flat and "cannot be a flexible" in flat
 
 
 def test_dropped_rotational_terms_are_reported(tmp_path):
