@@ -15,7 +15,9 @@ tolerance:
 
 Both hold the grids' rotary inertia, each its own way: exudyn's FFRF body through offset point
 masses that follow the grids' rotations (ggncs_mb.flexible.point_masses), the reference through
-each grid's rotation rate Phi_R eta_dot and its 3x3 inertia in the kinetic energy; the reference
+each grid's rotation rate Phi_R eta_dot and its 3x3 inertia in the kinetic energy (and, for a mass
+mounted off its grid, the FFRF body through a point at its centre of mass, the reference through the
+grid's first moment in its kinetic energy and virtual power); the reference
 without them (``translational_only``, the former FFRF body) is reported beside, as the size of the
 rotary inertia. The row "coupled frequencies vs the mode set's cantilever frequencies / NASTRAN"
 checks the FFRF bodies against the finite-element modes themselves (:func:`cantilever_frequencies`).

@@ -331,8 +331,9 @@ class RigidAppendage:
 class ModalAppendage:
     """A flexible appendage described by a ModeSet (grids, lumped masses and inertias, modes, all in A).
 
-    include_rotation: keep the grid rotational inertias and the rotational mode components (R1-R3);
-    False drops both, as exudyn's ObjectFFRFreducedOrder does.
+    include_rotation: keep the grid rotational inertias, the grids' first moments (masses off their grids)
+    and the rotational mode components (R1-R3); False drops them, as the former translational-only FFRF
+    body did.
     """
 
     name: str

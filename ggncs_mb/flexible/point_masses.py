@@ -124,7 +124,9 @@ def point_masses(modeset: ModeSet, rotary_inertia: RotaryInertia = "offset_point
         centre = np.zeros(3)
         if np.any(first[k]):  # the grid's mass off the grid: its points about its centre of mass c
             centre = first[k] / masses[k]  # masses[k] > 0: ModeSet refuses a first moment without mass
-            J = J - masses[k] * (float(centre @ centre) * np.eye(3) - np.outer(centre, centre))
+            J_c = J - masses[k] * (float(centre @ centre) * np.eye(3) - np.outer(centre, centre))
+            # a point mass off its grid (no inertia of its own): J_c is round-off, not a tensor to split into points
+            J = J_c if np.max(np.abs(J_c)) > 1e-12 * np.max(np.abs(J)) else np.zeros((3, 3))
             extra_mass.append(masses[k])
             extra_pos.append(positions[k] + centre)
             extra_shapes.append(T[:, k, :] + np.cross(R[:, k, :], centre))
