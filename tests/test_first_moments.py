@@ -321,3 +321,42 @@ def test_nastran_conm1_coupling_is_its_first_moment(tmp_path):
     np.testing.assert_allclose(lumped.first_moments[k4], m * R50 @ c50, rtol=0, atol=1e-12)
     assert not any("CONM1 10" in note for note in lumped.notes)
     assert any("CONM1 11" in note for note in lumped.notes)
+
+
+def test_joints_build_with_the_offset_mass_beam_on_a_spring_hinge(beam, tmp_path):
+    """The joints build (the beam's FFRF body on its own node, a revolute joint with a 300 N m/rad spring): its
+    linearised coupled frequencies against the G-frame reference's (1e-6, validate's row), its clamped
+    frequencies against the FE model's (1e-6), and the system inertia the flight software is told against the
+    reference's mass properties (1e-9): the offset masses reach this build too."""
+    from ggncs_mb.assembly import build, nominal_mass_properties
+    from ggncs_mb.scenario import scenario_from_dict
+    from tests.helpers import scenario_dict
+    from validation import gframe
+    from validation.compare import cantilever_frequencies, moving_frequencies, reference_spacecraft
+
+    _, _, ms = beam
+    path = ms.save(tmp_path / "offset_beam.modeset.h5")
+    tilted = {"euler_sequence": "321", "euler_angles_deg": [0.0, 0.0, 90.0]}
+    joint = {"type": "revolute", "state": "spring", "stiffness_N_m_rad": 300.0, "position_G_m": [0.0, 1.0, 0.0],
+             "orientation": tilted}
+    data = scenario_dict(
+        environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"}},
+        vehicles={"v": {"body": {"mass_kg": 1500.0, "inertia_kg_m2": [1200.0, 900.0, 1400.0]},
+                        "appendages": [{"name": "beam", "type": "flexible", "modes_file": str(path),
+                                        "mode_count": ms.n_modes, "damping_ratio": 0.0, "joint": joint}]}},
+        spacecraft=[{"name": "sc", "vehicle": "v",
+                     "orbit": {"type": "cartesian", "position_km": [7000.0, 0, 0], "velocity_km_s": [0, 0, 0]}}],
+        simulation={"duration_s": 1.0, "solver": "generalized_alpha", "step_s": 0.001, "output_step_s": 0.1})
+    scenario = scenario_from_dict(data)
+    built = build(scenario)
+    assert built.spacecraft[0].jointed
+    model = gframe.GFrameModel(reference_spacecraft(scenario))
+    x0 = model.initial_state()
+    row = moving_frequencies(built, model, x0)
+    assert row is not None and row.error < 1e-6
+    row = cantilever_frequencies(built, model, x0)
+    assert row is not None and row.error < 1e-6
+    mass, inertia = nominal_mass_properties(built.mbs, built.spacecraft[0])
+    props = model.mass_properties(x0)
+    assert mass == pytest.approx(props["mass"], rel=1e-14)
+    assert np.max(np.abs(inertia - props["inertia_G"])) < 1e-9 * np.abs(props["inertia_G"]).max()
