@@ -51,7 +51,7 @@ Cook et al., *Concepts and Applications of FEA*, 4th ed., ch. 2 and 11)
 
 Mass normalisation: the mode shapes are normalised so that shapes^T M shapes = 1 (generalized mass
 1 kg per mode) with M the lumped 6N x 6N mass matrix, which is exactly ``ModeSet.mass_matrix_6n()``:
-the ModeSet's ``grid_masses`` and ``grid_inertias`` *are* the FE model's mass matrix.
+the ModeSet's ``grid_masses``, ``grid_inertias`` and ``grid_first_moments`` *are* the FE model's mass matrix.
 
 Default wing (:class:`SolarArrayParameters`): 4 CFRP-framed panels 2.5 m x 1.8 m on a 1.0 m yoke,
 11.2 m span, 37.95 kg, 273 grids; first 9 cantilevered modes 0.251 ... 7.360 Hz (out-of-plane
@@ -882,9 +882,13 @@ def read_bdf_model(path: str | Path) -> FEModel:
     row = {int(g): i for i, g in enumerate(ids)}
     pm = np.zeros(len(ids))
     pJ = np.zeros((len(ids), 3, 3))
+    ps = np.zeros((len(ids), 3))
     for mass in bdf.masses.values():
         i = row[mass.nid]
+        X = np.asarray(mass.X, float)  # write_bdf's CONM2: CID 0, X the offset of the centre of mass (basic)
         pm[i] += mass.mass
-        pJ[i] += np.array(mass.Inertia())
+        ps[i] += mass.mass * X
+        pJ[i] += np.array(mass.Inertia()) + mass.mass * (X @ X * np.eye(3) - np.outer(X, X))
     spc = next(iter(bdf.spcs.values()))[0]
-    return FEModel(ids, xyz, np.array(elems, dtype=np.int64), props, pm, pJ, int(spc.nodes[0]), v)
+    return FEModel(ids, xyz, np.array(elems, dtype=np.int64), props, pm, pJ, int(spc.nodes[0]), v,
+                   point_first_moments=ps if np.any(ps) else None)

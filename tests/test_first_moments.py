@@ -360,3 +360,24 @@ def test_joints_build_with_the_offset_mass_beam_on_a_spring_hinge(beam, tmp_path
     props = model.mass_properties(x0)
     assert mass == pytest.approx(props["mass"], rel=1e-14)
     assert np.max(np.abs(inertia - props["inertia_G"])) < 1e-9 * np.abs(props["inertia_G"]).max()
+
+
+def test_offset_masses_written_as_offset_conm2_read_back_by_the_importer(beam, tmp_path):
+    """The FE model's deck (write_bdf: every grid's lumped mass a CONM2, an offset mass with its offset X and its
+    inertia about its centre of mass) read by the NASTRAN importer's lumping: the grids' masses, first moments and
+    inertias about the grids are the FE model's 6x6 lumped masses (pyNastran parses the cards; the importer
+    applies NASTRAN's CONM2 rule), and the deck reads back into the same FE mass matrix."""
+    from fem_modes.solar_array import read_bdf_model as read_fe_deck
+    from fem_modes.solar_array import write_bdf
+    from ggncs_mb.flexible import nastran as nas
+
+    model, _, ms = beam
+    path = write_bdf(model, tmp_path / "offset_beam.bdf", n_modes=8)
+    bdf = nas.read_bdf_model(path)
+    lumped = nas.lumped_grid_masses(bdf, ms.grid_ids)
+    scale = np.abs(ms.grid_inertias).max()
+    np.testing.assert_allclose(lumped.masses, ms.grid_masses, rtol=1e-12)
+    np.testing.assert_allclose(lumped.first_moments, ms.grid_first_moments, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lumped.inertias, ms.grid_inertias, rtol=0, atol=1e-12 * scale)
+    back = read_fe_deck(path)
+    assert np.max(np.abs(back.mass_lumped() - model.mass_lumped())) < 1e-12 * np.abs(model.mass_lumped()).max()
