@@ -116,11 +116,8 @@ def describe(scenario) -> str:
         r, v = sc.orbit.state_si(planet.gm)
         lines.append(f"  spacecraft {sc.name!r}: central body {body.mass_properties(scenario.base_dir)[0]:g} kg"
                      + (f" (vehicle {sc.vehicle!r})" if sc.vehicle else ""))
-        try:
-            el = cartesian_to_kepler(r, v, planet.gm) if np.linalg.norm(np.cross(r, v)) > 0 else None
-        except ValueError:  # a state the elements cannot describe (parabolic to rounding)
-            el = None
-        if el is not None:
+        if np.linalg.norm(np.cross(r, v)) > 0:
+            el = cartesian_to_kepler(r, v, planet.gm)
             period = orbital_period(el.a, planet.gm) if el.e < 1 else math.nan
             lines.append(f"    orbit a {el.a / 1e3:.3f} km, e {el.e:.6f}, i {math.degrees(el.i):.4f} deg, "
                          f"periapsis altitude {(el.a * (1 - el.e) - planet.equatorial_radius) / 1e3:.1f} km, "

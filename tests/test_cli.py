@@ -418,15 +418,17 @@ def test_the_python_api_prints_no_progress_by_default(tmp_path, capfd):
     assert capfd.readouterr().err == ""
 
 
-def test_check_describes_a_state_without_elements(tmp_path, capsys):
+def test_a_huge_value_is_refused_at_check(tmp_path, capsys):
     """A circular equatorial orbit of semi_major_axis_km = 1e300 (found by the fuzz test): v^2 is
-    lost beside GM / r and the state reads back as parabolic, so the elements cannot be computed
-    back; check prints the state instead of failing."""
+    lost beside GM / r, the state reads back as parabolic and check failed computing its elements.
+    Numbers above 1e50 (the Sun's GM is 1.3e20 m^3/s^2) are refused in every field."""
     data = scenario_dict()
     data["spacecraft"][0]["orbit"] = {"type": "kepler", "semi_major_axis_km": 1e300, "eccentricity": 0.0,
                                       "inclination_deg": 0.0}
-    assert main(["check", str(write_scenario(tmp_path, data))]) == 0
-    assert "(no orbital plane)" in capsys.readouterr().out
+    path = write_scenario(tmp_path, data)
+    assert main(["check", str(path)]) == 2
+    assert capsys.readouterr().err == (f"ggncs: error: {path}: spacecraft[0].orbit.semi_major_axis_km: expected "
+                                       "magnitudes up to 1e+50\n")
 
 
 def test_a_run_whose_results_would_be_too_large_is_refused(tmp_path, capsys, monkeypatch):
@@ -447,10 +449,11 @@ def test_a_run_whose_results_would_be_too_large_is_refused(tmp_path, capsys, mon
 
 
 def test_a_real_exudyn_internal_error_is_one_line(tmp_path):
-    """A torque of 1e300 N m: the first step overflows and exudyn's own gravity connector raises
-    its InternalError ('length = 0'); the process (not only main()) prints one line, exit 1."""
+    """A torque of 1e30 N m on a 500 kg bus: its rate overflows in the first step and exudyn's own
+    gravity connector raises its InternalError ('length = 0'); the process (not only main())
+    prints one line, exit 1."""
     data = scenario_dict()
-    data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [1e300, 1e300, 0.0]}]
+    data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [1e30, 1e30, 0.0]}]
     path = write_scenario(tmp_path, data)
     proc = subprocess.run([sys.executable, "-m", "ggncs_mb.cli", "run", str(path), "-o", str(tmp_path / "o")],
                           capture_output=True, text=True)

@@ -7,7 +7,8 @@ or array, nests it in an array, or removes it, or adds an unknown key beside it.
 through ``ggncs check`` in this process (``main(argv)``, its output captured); a few of those that
 pass the check are run, the duration cut to three output steps. What may not happen is a traceback: the CLI turns any
 exception that is not the user's into exit status 1 and a one-line message, so exit status 1 from
-``check``, or from ``run`` for anything but a diagnosed simulation failure, is a bug found.
+``check``, or from ``run`` for anything but exudyn's or the solver's diagnosis of a state grown
+beyond what it can integrate (a huge but finite torque, rate or mass), is a bug found.
 
 The examples are drawn from a fixed seed (``derandomize``) so that the suite is repeatable;
 ``GGNCS_FUZZ_EXAMPLES=5000 GGNCS_FUZZ_RANDOM=1 pytest tests/test_fuzz_scenarios.py`` searches wider.
@@ -173,6 +174,6 @@ def test_a_mutated_scenario_runs_cleanly_or_is_refused(case):
     assert status in (0, 1, 2), f"{where}: exit {status}: {err}"
     if status == 2:
         assert _names_the_field(err, path, kind), f"{where}: the message does not name the field: {err}"
-    if status == 1:  # only a diagnosed end of the simulation, not an exception of the code
-        assert err.startswith("ggncs: the run failed: ") and not re.match(
-            r"ggncs: the run failed: \w+(Error|Exception)\b", err), f"{where}: {err}"
+    if status == 1:  # only a diagnosed end of the integration (a finite value too large for it), no exception
+        assert re.match(r"ggncs: the run failed: (exudyn stopped at t = |the state is no longer finite at t = "
+                        r"|solver \w+ failed at t = )", err) and err.count("\n") == 1, f"{where}: {err}"

@@ -202,13 +202,13 @@ def test_nan_and_inf_are_refused_in_float_fields(case):
 
 
 def test_run_length_is_bounded_and_the_limit_is_said():
-    """1e300 s at a 60 s output step would ask for 1.7e298 samples, a fixed step of 1e-300 s over
+    """1e12 s at a 60 s output step would ask for 1.7e10 samples, a fixed step of 1e-300 s over
     10 min for 6e302 steps (a run that never ends), a 1 ns update interval of the held gravity
     terms over 10 min for 6e11 schedule instants: all refused at load, the limit named."""
     from ggncs_mb.scenario.schema import MAX_OUTPUT_SAMPLES, MAX_UPDATE_INSTANTS
 
-    (message,) = errors_of(scenario_dict(simulation={"duration_s": 1e300, "output_step_s": 60.0}))
-    assert message.startswith("simulation: duration_s / output_step_s = 1.67e+298 output samples")
+    (message,) = errors_of(scenario_dict(simulation={"duration_s": 1e12, "output_step_s": 60.0}))
+    assert message.startswith("simulation: duration_s / output_step_s = 1.67e+10 output samples")
     assert f"{MAX_OUTPUT_SAMPLES:,}" in message
     data = scenario_dict(simulation={"duration_s": 600.0, "output_step_s": 600.0 / MAX_OUTPUT_SAMPLES})
     scenario_from_dict(data)  # exactly at the limit: accepted
@@ -395,7 +395,19 @@ def test_a_part_far_outside_any_spacecraft_is_refused():
     """A wheel placed 1e300 m from the body axes (found by the fuzz test) made the composite inertia
     overflow and the star tracker divide by a zero radius; positions of parts are bounded to
     100 km (the ISS spans 109 m)."""
-    data = _with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e300, 0.0])])
+    data = _with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e30, 0.0])])
     assert errors_of(data) == ["vehicles.bus.wheels[0].position_G_m: expected coordinates within 100000 m of the "
-                               "origin (the parts of one spacecraft) (got [0.0, 1e+300, 0.0])"]
+                               "origin (the parts of one spacecraft) (got [0.0, 1e+30, 0.0])"]
     scenario_from_dict(_with_vehicle(wheels=[_wheel(position_G_m=[0.0, 1e5, 0.0])]))
+
+
+def test_numbers_beyond_any_quantity_are_refused():
+    """A 400-digit TOML integer (tomllib reads any length) and 1e300 overflow the squares the
+    dynamics take (m r^2, |omega|^2); every number field stops at 1e50 (the Sun's GM is 1.3e20)."""
+    text = tomli_w.dumps(scenario_dict()).replace("raan_deg = 10.0", "raan_deg = " + "9" * 400)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text)
+    assert info.value.messages == ["spacecraft[0].orbit.raan_deg: expected magnitudes up to 1e+50"]
+    data = _with_sc(attitude={"omega_B_deg_s": [0.0, 1e300, 0.0]})
+    assert errors_of(data) == ["spacecraft[0].attitude.omega_B_deg_s: expected magnitudes up to 1e+50"]
+    scenario_from_dict(_with_sc(attitude={"omega_B_deg_s": [0.0, 1e50, 0.0]}))

@@ -285,9 +285,9 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[
             messages.append(f"{where}.type: expected 'kepler' or 'cartesian'")
         elif kind == "scenario":
             messages.extend(err["msg"].splitlines())
-        elif kind == "bool":
-            messages.extend(f"{where + '.' if where else ''}{key}: expected a number or a text, not true or false"
-                            for key in err["ctx"]["keys"].split(", "))
+        elif kind in ("bool", "huge"):
+            what = err["msg"].split(": ", 1)[1]
+            messages.extend(f"{where + '.' if where else ''}{key}: {what}" for key in err["ctx"]["keys"].split(", "))
         else:
             got = err.get("input")
             text = err["msg"].removeprefix("Value error, ").replace("Input should be", "expected", 1)

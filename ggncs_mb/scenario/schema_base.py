@@ -35,14 +35,33 @@ def _takes_bool(annotation: Any) -> bool:
     return any(_takes_bool(arg) for arg in typing.get_args(annotation))
 
 
+def _takes_number(annotation: Any) -> bool:
+    """A field type that has float or int somewhere in it (not Any: the user's own parameters)."""
+    if annotation is float or annotation is int:
+        return True
+    return annotation is not Any and any(_takes_number(arg) for arg in typing.get_args(annotation))
+
+
 def _holds_bool(value: Any) -> bool:
     return isinstance(value, bool) or (isinstance(value, list) and any(_holds_bool(v) for v in value))
+
+
+MAX_MAGNITUDE = 1e50  # above every quantity a scenario holds (the Sun's GM is 1.3e20 m^3/s^2)
+
+
+def _holds_huge(value: Any) -> bool:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return abs(value) > MAX_MAGNITUDE  # a TOML integer may have any number of digits
+    if isinstance(value, float):
+        return math.isfinite(value) and abs(value) > MAX_MAGNITUDE  # inf and nan: 'expected a finite number'
+    return isinstance(value, list) and any(_holds_huge(v) for v in value)
 
 
 class Section(BaseModel):
     """Base of every table: unknown keys are errors, NaN and infinities are refused in every float
     field (TOML has `nan` and `inf` literals), true and false in every field that is not a flag
-    (pydantic would read them as 1 and 0), values are checked on assignment too."""
+    (pydantic would read them as 1 and 0), numbers above MAX_MAGNITUDE, values are checked on
+    assignment too."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
@@ -56,6 +75,11 @@ class Section(BaseModel):
             if wrong:
                 raise PydanticCustomError("bool", "{keys}: expected a number or a text, not true or false",
                                           {"keys": ", ".join(wrong)})
+            huge = [key for key, value in data.items()
+                    if key in fields and _holds_huge(value) and _takes_number(fields[key].annotation)]
+            if huge:  # 1e300 passes every bound of the fields and overflows the dynamics (its squares)
+                raise PydanticCustomError("huge", "{keys}: " + f"expected magnitudes up to {MAX_MAGNITUDE:g}",
+                                          {"keys": ", ".join(huge)})
         return data
 
 
