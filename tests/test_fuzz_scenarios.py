@@ -176,4 +176,4 @@ def test_a_mutated_scenario_runs_cleanly_or_is_refused(case):
         assert _names_the_field(err, path, kind), f"{where}: the message does not name the field: {err}"
     if status == 1:  # only a diagnosed end of the integration (a finite value too large for it), no exception
         assert re.match(r"ggncs: the run failed: (exudyn stopped at t = |the state is no longer finite at t = "
-                        r"|solver \w+ failed at t = )", err) and err.count("\n") == 1, f"{where}: {err}"
+                        r"|solver \w+ failed at t = |at t = \S+ s: )", err) and err.count("\n") == 1, f"{where}: {err}"

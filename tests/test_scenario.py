@@ -411,3 +411,12 @@ def test_numbers_beyond_any_quantity_are_refused():
     data = _with_sc(attitude={"omega_B_deg_s": [0.0, 1e300, 0.0]})
     assert errors_of(data) == ["spacecraft[0].attitude.omega_B_deg_s: expected magnitudes up to 1e+50"]
     scenario_from_dict(_with_sc(attitude={"omega_B_deg_s": [0.0, 1e50, 0.0]}))
+
+
+def test_a_body_rate_beyond_any_spacecraft_is_refused():
+    """omega = 4.6e18 deg/s (found by the fuzz runs): dopri5's step follows the spin and a
+    three-minute run did not end. A body turns at most 100 revolutions a second (36 000 deg/s)."""
+    assert errors_of(_with_sc(attitude={"omega_B_deg_s": [0.0, 0.0, 2.0**62]})) == [
+        "spacecraft[0].attitude.omega_B_deg_s: expected a body rate up to 36000 deg/s (a spacecraft, not a "
+        "wheel: 100 revolutions a second) (got [0.0, 0.0, 4.611686018427388e+18])"]
+    scenario_from_dict(_with_sc(attitude={"omega_B_deg_s": [0.0, 0.0, 36_000.0]}))

@@ -35,6 +35,7 @@ from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
+MAX_BODY_RATE_DEG_S = 36_000.0  # 100 revolutions per second; the fastest spin-stabilised craft turn at ~1
 MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
 
 
@@ -625,6 +626,14 @@ class AttitudeSection(Section):
     euler_sequence: str | None = Field(None, description="e.g. '321': I turned about 3, then 2, then 1")
     euler_angles_deg: Vector3 | None = None
     omega_B_deg_s: Vector3 = [0.0, 0.0, 0.0]
+
+    @field_validator("omega_B_deg_s")
+    @classmethod
+    def _rate_of_a_spacecraft(cls, value: list[float]) -> list[float]:
+        if float(np.linalg.norm(value)) > MAX_BODY_RATE_DEG_S:  # an adaptive step follows the spin: no end
+            raise PydanticCustomError("rate", f"expected a body rate up to {MAX_BODY_RATE_DEG_S:g} deg/s "
+                                              "(a spacecraft, not a wheel: 100 revolutions a second)")
+        return value
 
     @model_validator(mode="after")
     def _one_parameterisation(self) -> AttitudeSection:
