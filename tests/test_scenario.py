@@ -410,7 +410,7 @@ def test_numbers_beyond_any_quantity_are_refused():
     assert info.value.messages == ["spacecraft[0].orbit.raan_deg: expected magnitudes up to 1e+50"]
     data = _with_sc(attitude={"omega_B_deg_s": [0.0, 1e300, 0.0]})
     assert errors_of(data) == ["spacecraft[0].attitude.omega_B_deg_s: expected magnitudes up to 1e+50"]
-    scenario_from_dict(_with_sc(attitude={"omega_B_deg_s": [0.0, 1e50, 0.0]}))
+    scenario_from_dict(_with_sc(orbit={**scenario_dict()["spacecraft"][0]["orbit"], "raan_deg": 1e50}))
 
 
 def test_a_body_rate_beyond_any_spacecraft_is_refused():
