@@ -161,8 +161,8 @@ RUN_SCENARIOS = ("hinged_panels", "molniya", "nadir_pointing", "nadir_pointing_r
 def test_a_mutated_scenario_runs_cleanly_or_is_refused(case):
     name, path, kind, data = case
     simulation = data.get("simulation")
-    if isinstance(simulation, dict) and path[:2] not in (("simulation", "duration_s"), ("simulation", "output_step_s")):
-        step = simulation.get("output_step_s", 60.0)
+    if isinstance(simulation, dict) and path[:2] != ("simulation", "duration_s"):
+        step = simulation.get("output_step_s", 60.0)  # the schema's default when the mutation removed it
         if isinstance(step, int | float) and not isinstance(step, bool) and 0 < step < 1e6:
             simulation["duration_s"] = 3 * step
     with tempfile.TemporaryDirectory() as folder:
