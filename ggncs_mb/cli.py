@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import signal
 import sys
 from pathlib import Path
@@ -478,6 +479,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ggncs: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader went away (``ggncs modes ... | head``): nothing to say to it
+        # Python flushes stdout again at exit: point it at devnull so that no second error is printed
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except Exception as exc:  # a failure that is not the user's input: one line, the traceback on request
         if args.debug:
             raise

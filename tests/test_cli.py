@@ -461,3 +461,12 @@ def test_a_real_exudyn_internal_error_is_one_line(tmp_path):
     (line,) = proc.stderr.splitlines()
     assert line.startswith("ggncs: the run failed: exudyn stopped at t = ") and "InternalError" in line
     assert not (tmp_path / "o").exists()
+
+
+def test_a_reader_that_goes_away_gets_no_traceback():
+    """``ggncs modes FILE | head -1``: the pipe closes after one line. Python raises BrokenPipeError on the
+    next write and again when it flushes stdout at exit; neither may reach the user as a traceback."""
+    proc = subprocess.run(f"{sys.executable} -m ggncs_mb.cli modes {ROOT}/fem_modes/solar_array.modeset.h5 | head -1",
+                          shell=True, capture_output=True, text=True, cwd=ROOT)
+    assert len(proc.stdout.splitlines()) == 1
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
