@@ -308,11 +308,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
     out = Path(args.output) if args.output else Path("results") / file_stem(scenario.scenario.name)
     report = write_report(scenario, args.scenario, results, data, out)
+    width = max(len(c.name) for c in results)
     for c in results:
         if c.skipped:
-            print(f"skip  {c.name:38s} {'-':>10s}  not compared: {c.skipped}")
+            print(f"skip  {c.name:{width}s} {'-':>10s}  not compared: {c.skipped}")
         else:
-            print(f"{c.status:4s}  {c.name:38s} {c.error:10.2e}  (tolerance {c.tolerance:.0e})")
+            print(f"{c.status:4s}  {c.name:{width}s} {c.error:10.2e}  (tolerance {c.tolerance:.0e})")
     print(f"report: {report}")
     return 0 if all(c.passed for c in results) else 1
 

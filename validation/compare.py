@@ -349,7 +349,7 @@ def work_across_switches(t: np.ndarray, power: np.ndarray, omega_B: np.ndarray, 
 
 
 NO_FREQUENCIES = "no flexible appendage, spring or drive servo: rigid-body motion only, no frequency to compare"
-NO_MOTION = f"no motion: not compared (range at most {NO_MOTION_FLOOR:g} in both formulations)"
+NO_MOTION = f"no motion (range at most {NO_MOTION_FLOOR:g} in both formulations)"
 
 
 def external_torques(scenario: Scenario) -> str | None:
