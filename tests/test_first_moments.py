@@ -26,15 +26,14 @@ import json
 import warnings
 from pathlib import Path
 
-import exudyn as exu
 import h5py
 import numpy as np
 import pytest
 
 from fem_modes.solar_array import ALUMINIUM_7075, Section, cantilever_beam, rigid_mass_matrix, solve_modes, to_modeset
-from ggncs_mb.bodies.appendages import add_flexible_appendage
 from ggncs_mb.flexible.modeset import ModeSet, ModeSetError
 from ggncs_mb.flexible.point_masses import point_masses
+from tests.test_rotary_inertia import clamped_frequencies
 
 ROOT = Path(__file__).resolve().parents[1]
 SATK = ROOT / "tests" / "data" / "nastran" / "satk_bar"
@@ -72,24 +71,6 @@ def offset_mass_beam():
 def beam():
     model, modes = offset_mass_beam()
     return model, modes, to_modeset(model, modes, damping=0.0, name="offset_beam")
-
-
-def clamped_frequencies(modeset: ModeSet, rotary_inertia: str = "offset_points") -> np.ndarray:
-    """exudyn's frequencies (Hz) of an FFRF body built from ``modeset`` on a rigid node held fixed."""
-    from exudyn.utilities import RigidBodyInertia
-
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    hub = mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=100.0, inertiaTensor=np.eye(3) * 10.0),
-                              nodeType=exu.NodeType.RotationRotationVector, referencePosition=[0.0, 0.0, 0.0],
-                              gravity=[0.0, 0.0, 0.0], create2D=False, returnDict=True)
-    app = add_flexible_appendage(mbs, int(hub["nodeNumber"]), "app", modeset, np.array([0.2, 0.5, -0.1]),
-                                 np.eye(3), exu.NodeType.RotationRotationVector, rotary_inertia=rotary_inertia)
-    mbs.Assemble()
-    start = int(mbs.GetNodeODE2Index(app.modal_node))
-    held = [k for k in range(int(mbs.systemData.ODE2Size())) if not start <= k < start + modeset.n_modes]
-    values = np.asarray(mbs.ComputeODE2Eigenvalues(constrainedCoordinates=held, useAbsoluteValues=True)[0])
-    return np.sort(np.sqrt(values) / (2 * np.pi))
 
 
 def test_modeset_generalized_masses_are_the_fe_model_s(beam):
