@@ -418,7 +418,7 @@ def cantilever_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison |
     f_ref = np.sort(np.concatenate(f_ref))
     f_fem = np.sort(np.concatenate([app.modeset.frequencies_hz for app in flexible]))
     error = float(max(np.max(np.abs(f_exu - f_fem) / f_fem), np.max(np.abs(f_ref - f_fem) / f_fem)))
-    sources = sorted({app.modeset.source.split(",")[0] or app.modeset.name for app in flexible})
+    sources = sorted({app.modeset.source.split(";")[0].strip() or app.modeset.name for app in flexible})
     return Comparison("coupled frequencies vs the mode set's cantilever frequencies / NASTRAN", error, 1e-6,
                       f"{f_fem.size} modes of {len(flexible)} appendage(s) clamped at their frames, exudyn and "
                       f"the reference against the mode sets' frequencies, {f_fem.min():.4g}-{f_fem.max():.4g} Hz "
