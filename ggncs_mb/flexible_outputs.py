@@ -61,7 +61,7 @@ class NodeBuildOutputs:
         flexible appendage eta, eta_dot and, with output grids, eta_ddot)."""
         sc = self.sc
         v_B = state.C_IB.T @ state.v_I
-        p_external = held_loads_power(sc, state.v_I, state.omega_B)
+        p_external = held_loads_power(sc, state.v_I, state.omega_B, state.C_IB)
         spin_momentum_B, spin = np.zeros(3), 0.0
         if sc.gyrostat is not None:  # the wheels' spin, which their rigid parts leave out
             t = mbs.systemData.GetTime()

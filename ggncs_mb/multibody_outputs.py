@@ -75,7 +75,7 @@ class TreeOutputs:
         r_C, v_C = tree.com_state(mbs)
         position_reference, velocity_reference = tree.references()
         force = tree.joint_force if tree.joint_force.size else np.zeros(tree.n_coordinates)
-        p_external = held_loads_power(sc, state.v_I, state.omega_B)
+        p_external = held_loads_power(sc, state.v_I, state.omega_B, state.C_IB, v_C)
         return (q, q_t, r_C, v_C, tree.base_rotation, position_reference, velocity_reference, force, state.r_I,
                 state.C_IB, p_external)
 

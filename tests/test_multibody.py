@@ -772,3 +772,37 @@ def test_a_tumbling_flexible_spacecraft_keeps_its_angular_momentum(tmp_path):
     h = rec["sat/angular_momentum_I"]
     assert np.max(np.abs(rec["sat/modal_wing_plus_y"])) > 1e-4  # the wings do vibrate
     assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-9
+
+
+@pytest.mark.parametrize("joint", [{"type": "fixed"}, {"type": "revolute", "state": "spring",
+                                                        "stiffness_N_m_rad": 1000.0}])
+def test_field_forces_do_work_at_the_point_they_pull(joint):
+    """Conservation of energy, Delta T = W, for a spinning spacecraft (5 deg/s, a 50 kg panel moving the
+    centre of mass 0.17 m off the hub's) in free flight with the Sun's and Moon's pull, no central gravity:
+    T is the whole kinetic energy (4.9e9 J with the 3 km/s of translation), W the work of power_external
+    (Simpson on 1 s samples). The pull is held once for the whole run (update_interval_s longer than the
+    run), so the power has no jump. The field force acts at the system's centre of mass (node build) or on
+    the centre-of-mass point (tree), so it works at that point's velocity; taken at the hub's velocity, as
+    before this test, the power missed omega . (r x F): 1.7e-3 J over 600 s. What is left is DOPRI5's 1e-12
+    and the round-off of T's 4.9e9 J (1e-6 J a sample): measured 1e-5 J; bound 2e-4 J."""
+    from scipy.integrate import simpson
+
+    panel = {"name": "panel", "type": "rigid", "mass_kg": 50.0, "inertia_kg_m2": [4.1667, 70.833, 66.667],
+             "center_of_mass_A_m": [2.0, 0, 0], "joint": {**joint, "position_G_m": [1.5, 0, 0]}}
+    scenario = make_scenario(
+        environment={"gravity": {"model": "none"}, "solar_radiation": {"shadow": "none"},
+                     "third_body": {"bodies": ["sun", "moon"], "update_interval_s": 1000.0}},
+        vehicles={"v": {"body": {"mass_kg": 1000.0, "inertia_kg_m2": [800.0, 900.0, 1000.0]}, "appendages": [panel]}},
+        spacecraft=[{"name": "sc", "vehicle": "v",
+                     "orbit": {"type": "cartesian", "position_km": [42164.0, 0, 0], "velocity_km_s": [0, 3.07, 0]},
+                     "attitude": {"omega_B_deg_s": [0.0, 0.0, 5.0]}}],
+        simulation={"duration_s": 600.0, "solver": "dopri5", "relative_tolerance": 1e-12,
+                    "absolute_tolerance": 1e-12, "output_step_s": 1.0})
+    built, rec = run_in_memory(scenario)
+    assert (built.spacecraft[0].tree is not None) == (joint["type"] == "revolute")
+    force_I = rec["sc/force_third_body_I"]
+    assert np.all(force_I == force_I[0]) and np.linalg.norm(force_I[0]) > 1e-3  # N: held once, and it pulls
+    energy = rec["sc/kinetic_energy"][:, 0]
+    work = float(simpson(rec["sc/power_external"][:, 0], x=rec.t))
+    assert abs(work) > 1e3  # J: the pull did work
+    assert abs((energy[-1] - energy[0]) - work) < 2e-4

@@ -25,6 +25,7 @@ class HeldLoad:
     force_I: np.ndarray
     torque_B: np.ndarray
     C_IE: np.ndarray = field(default_factory=lambda: np.eye(3))  # exudyn's global frame E in I
+    point_B: np.ndarray = field(default_factory=lambda: np.zeros(3))  # where the force acts, from the body's origin
 
     def set(self, mbs: exu.MainSystem, force_I: ArrayLike, torque_B: ArrayLike) -> None:
         """The force (N, in I) and torque (N m, in B) from now on."""
@@ -52,7 +53,8 @@ def add_held_load(mbs: exu.MainSystem, body: int, perturbation: Perturbation,
     at = list(map(float, system_com_B)) if acts_on_mass(perturbation) else [0.0, 0.0, 0.0]
     force = mbs.CreateForce(itemNumber=body, loadVector=[0.0, 0.0, 0.0], localPosition=at, bodyFixed=False)
     torque = mbs.CreateTorque(itemNumber=body, loadVector=[0.0, 0.0, 0.0], bodyFixed=True)
-    return HeldLoad(perturbation, int(force), int(torque), np.zeros(3), np.zeros(3), _frame(C_IE))
+    return HeldLoad(perturbation, int(force), int(torque), np.zeros(3), np.zeros(3), _frame(C_IE),
+                    np.asarray(at, dtype=float))
 
 
 def add_held_load_on_tree(mbs: exu.MainSystem, com_body: int, perturbation: Perturbation) -> HeldLoad:
@@ -85,9 +87,21 @@ def add_actuator_load(mbs: exu.MainSystem, force_body: int, torque_body: int | N
     return HeldLoad(ActuatorLoadSource(), int(force), torque, np.zeros(3), np.zeros(3), _frame(C_IE))
 
 
-def held_loads_power(sc, v_I: np.ndarray, omega_B: np.ndarray) -> float:
-    """Power (W) of every held load on spacecraft ``sc`` now: the environment's and the actuators'
-    (force in I at the central body's origin, moving at ``v_I``; torque in B on the central body,
-    turning at ``omega_B``). The wheels' motor torques are internal: they are not in it."""
+def held_loads_power(sc, v_I: np.ndarray, omega_B: np.ndarray, C_IB: np.ndarray,
+                     v_com_I: np.ndarray | None = None) -> float:
+    """Power (W) of every held load on spacecraft ``sc`` now: the environment's and the actuators'.
+
+    A force (in I) does work at the velocity of its point: the central body's origin moves at ``v_I``
+    and turns at ``omega_B`` (B axes, ``C_IB`` from B to I), so a field force held at the system's
+    centre of mass ``point_B`` off that origin (node build) moves at v_I + C_IB (omega_B x point_B);
+    in a tree a field force acts on the centre-of-mass point alone, moving at ``v_com_I``. A torque
+    (in B) acts on the central body. The wheels' motor torques are internal: they are not in it."""
     loads = list(sc.held_loads) + ([sc.actuator_load] if sc.actuator_load is not None else [])
-    return sum((float(load.torque_B @ omega_B) + float(load.force_I @ v_I) for load in loads), 0.0)
+    total = 0.0
+    for load in loads:
+        if v_com_I is not None and acts_on_mass(load.perturbation):
+            velocity_I = v_com_I
+        else:
+            velocity_I = v_I + C_IB @ np.cross(omega_B, load.point_B) if np.any(load.point_B) else v_I
+        total += float(load.torque_B @ omega_B) + float(load.force_I @ velocity_I)
+    return total
