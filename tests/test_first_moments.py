@@ -33,7 +33,7 @@ import pytest
 from fem_modes.solar_array import ALUMINIUM_7075, Section, cantilever_beam, rigid_mass_matrix, solve_modes, to_modeset
 from ggncs_mb.flexible.modeset import ModeSet, ModeSetError
 from ggncs_mb.flexible.point_masses import point_masses
-from tests.test_rotary_inertia import clamped_frequencies
+from tests.test_rotary_inertia import assert_last_sample_follows_the_reference, clamped_frequencies
 
 ROOT = Path(__file__).resolve().parents[1]
 SATK = ROOT / "tests" / "data" / "nastran" / "satk_bar"
@@ -252,13 +252,7 @@ def test_reference_and_exudyn_agree_for_a_spacecraft_with_the_offset_mass_beam(b
     scenario.simulation.duration_s = 2.0
     _, rec = run_in_memory(scenario)
     x = model.simulate(x0, 2.0, t_eval=rec.t).x[-1]
-    energies = model.energies(x)
-    for ours, theirs in (("kinetic_energy", "kinetic"), ("kinetic_energy_elastic", "kinetic_elastic"),
-                         ("elastic_energy", "elastic")):
-        assert rec[f"flexsat/{ours}"][-1, 0] == pytest.approx(energies[theirs], rel=1e-7), ours
-    inertia = model.mass_properties(x)["inertia_G"]
-    six = inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
-    assert np.max(np.abs(rec["flexsat/system_inertia_G"][-1] - six)) < 1e-9 * np.abs(six).max()
+    assert_last_sample_follows_the_reference(rec, model, x)
 
 
 def test_modes_command_no_longer_lists_the_static_moment_as_left_out(beam, tmp_path, capsys):

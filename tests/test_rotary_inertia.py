@@ -97,6 +97,19 @@ def test_offset_points_hold_the_grids_rotary_inertia(monkeypatch):
         assert np.max(np.abs(a - b)) <= 1e-10 * max(np.abs(a).max(), 1e-300), name
 
 
+def assert_last_sample_follows_the_reference(rec, model, x) -> None:
+    """The run's last energies (1e-7) and system inertia (1e-9 of its largest entry) against the G-frame
+    reference's at its state ``x``: the outputs come from the FFRF points' invariants, the reference's
+    from its own grid masses, inertias and first moments."""
+    energies = model.energies(x)
+    for ours, theirs in (("kinetic_energy", "kinetic"), ("kinetic_energy_elastic", "kinetic_elastic"),
+                         ("elastic_energy", "elastic")):
+        assert rec[f"flexsat/{ours}"][-1, 0] == pytest.approx(energies[theirs], rel=1e-7), ours
+    inertia = model.mass_properties(x)["inertia_G"]
+    six = inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    assert np.max(np.abs(rec["flexsat/system_inertia_G"][-1] - six)) < 1e-9 * np.abs(six).max()
+
+
 def clamped_frequencies(modeset: ModeSet, rotary_inertia: str = "offset_points") -> np.ndarray:
     """exudyn's frequencies (Hz) of an FFRF body built from ``modeset`` on a rigid node held fixed."""
     sc = exu.SystemContainer()
@@ -191,10 +204,4 @@ def test_seed_example_energies_and_inertia_follow_the_reference():
     _, rec = run_in_memory(scenario)
     model = gframe.GFrameModel(reference_spacecraft(scenario))
     x = model.simulate(model.initial_state(), 2.0, t_eval=rec.t).x[-1]
-    energies = model.energies(x)
-    for ours, theirs in (("kinetic_energy", "kinetic"), ("kinetic_energy_elastic", "kinetic_elastic"),
-                         ("elastic_energy", "elastic")):
-        assert rec[f"flexsat/{ours}"][-1, 0] == pytest.approx(energies[theirs], rel=1e-7), ours
-    inertia = model.mass_properties(x)["inertia_G"]
-    six = inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
-    assert np.max(np.abs(rec["flexsat/system_inertia_G"][-1] - six)) < 1e-9 * np.abs(six).max()
+    assert_last_sample_follows_the_reference(rec, model, x)

@@ -45,6 +45,13 @@ def _set(data: dict, path: str, value) -> None:
     data[keys[-1]] = value
 
 
+def validate_passing(data: dict, scenario: Path, capsys) -> str:
+    """``ggncs validate`` on ``data`` written to ``scenario``: exit status 0; what it printed."""
+    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
+    assert main(["validate", str(scenario), "-o", str(scenario.parent)]) == 0
+    return capsys.readouterr().out
+
+
 MUTATIONS = {  # what the reference cannot model: the field the message must name
     "gravity": ("environment.gravity.model", "point_mass", "environment.gravity.model"),
     "atmosphere": ("environment.atmosphere.model", "exponential", "environment.atmosphere.model"),
@@ -169,10 +176,7 @@ def test_validate_a_rigid_appendage_reports_the_rows_it_has_no_data_for(tmp_path
         "center_of_mass_A_m": [2.0, 0.0, 0.0], "joint": {"type": "fixed", "position_G_m": [1.5, 0.0, 0.0]}}]
     data["spacecraft"][0]["loads"] = [{"type": "step_torque", "torque_G_N_m": [0.0, 0.0, 1.0], "start_s": 0.5}]
     data["simulation"].update({"duration_s": 2.0, "output_step_s": 0.05})
-    scenario = tmp_path / "rigid.toml"
-    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
-    assert main(["validate", str(scenario), "-o", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+    out = validate_passing(data, tmp_path / "rigid.toml", capsys)
     assert re.search(r"skip\s+coupled eigenfrequencies.*rigid-body motion only", out), out
     assert re.search(r"skip\s+modal coordinate histories.*no flexible appendage", out)
     for row in ("system mass matrix at rest", "central body angular rate history", r"energy balance \(exudyn\)"):
@@ -186,10 +190,7 @@ def test_validate_a_single_rigid_body_says_what_it_cannot_compare(tmp_path, caps
     data = seed_data()
     data["vehicles"]["flexsat"]["appendages"] = []
     data["simulation"].update({"duration_s": 1.5, "output_step_s": 0.05})
-    scenario = tmp_path / "hub.toml"
-    scenario.write_text(tomli_w.dumps(data), encoding="utf-8")
-    assert main(["validate", str(scenario), "-o", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+    out = validate_passing(data, tmp_path / "hub.toml", capsys)
     assert re.search(r"pass\s+central body angular rate history", out), out
     for row in (r"energy balance \(exudyn\)", r"angular momentum \(exudyn, torque-free\)"):
         assert re.search(rf"skip\s+{row}.*single rigid body", out), (row, out)

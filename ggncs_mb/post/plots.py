@@ -31,6 +31,14 @@ class PlotUnavailableError(ValueError):
     """A plot asked for by name that the results file has no data for."""
 
 
+def grid_and_legends(axes, fontsize: int = 7, ncol: int = 1) -> None:
+    """A light grid on each panel, and a legend on each panel that has labelled lines."""
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=fontsize, ncol=ncol)
+
+
 def _hours(results: Results) -> np.ndarray:
     return results.time / 3600.0
 
@@ -145,10 +153,7 @@ def plot_attitude(results: Results, path: Path) -> Path:
     if energies:
         axes[2].set_ylabel("(T - T0) / T0, rigid body [-]")
     axes[-1].set_xlabel(t_label)
-    for ax in axes:
-        ax.grid(True, lw=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, ncol=4)
+    grid_and_legends(axes, ncol=4)
     fig.suptitle("Attitude of B relative to I")
     return save_figure(fig, path)
 
@@ -185,9 +190,7 @@ def plot_eclipse(results: Results, path: Path) -> Path:
         ax.plot(t, results[f"{name}/eclipse"][:, 0], lw=0.9, label=name)
     ax.set(xlabel=t_label, ylabel="illumination [-]", ylim=(-0.05, 1.05),
            title="Eclipse history (1: sunlit, 0: umbra)")
-    ax.grid(True, lw=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
+    grid_and_legends([ax], fontsize=8)
     return save_figure(fig, path)
 
 
@@ -253,10 +256,7 @@ def plot_power_balance(results: Results, path: Path) -> Path:
     ax.set(ylabel="power [W]", title=f"Power balance: dT/dt = {balance}")
     ax_res.set(ylabel="ΔP [W]", xlabel=t_label,
                title=f"ΔP = dT/dt − ({balance}); dT/dt by central differences of the sampled T")
-    for a in (ax, ax_res):
-        a.grid(True, lw=0.3)
-        if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=7)
+    grid_and_legends([ax, ax_res])
     return save_figure(fig, path)
 
 
@@ -352,10 +352,7 @@ def plot_joints(results: Results, path: Path) -> Path:
     if driven:
         axes[3].set_ylabel("angle - drive reference [deg]")
     axes[-1].set_xlabel(t_label)
-    for ax in axes:
-        ax.grid(True, lw=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, ncol=3)
+    grid_and_legends(axes, ncol=3)
     fig.suptitle("Joints: angle, rate, spring/damper/drive torque on the appendage (dashed: drive reference)")
     return save_figure(fig, path)
 
