@@ -17,11 +17,17 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ggncs_mb.bodies.rigid import lie_group_frame_C_IE, rotation_angle
-from ggncs_mb.frames.quaternion import quat_to_matrix
+from ggncs_mb.bodies.rigid import lie_group_frame_C_IE
+from ggncs_mb.frames.quaternion import quat_from_axis_angle, quat_to_matrix
 from tests.helpers import make_scenario, run_in_memory
 
 INERTIA = np.array([800.0, 900.0, 1000.0])  # kg m^2, principal
+
+
+def rotation_angle(C: np.ndarray) -> float:
+    """The angle (rad, 0..pi) of the rotation matrix C, from its trace and skew part."""
+    axis_sin = 0.5 * np.linalg.norm([C[2, 1] - C[1, 2], C[0, 2] - C[2, 0], C[1, 0] - C[0, 1]])
+    return float(np.arctan2(axis_sin, 0.5 * (np.trace(C) - 1.0)))
 
 
 def rigid_body(duration: float, step: float, torque=None, omega_B_deg_s=(0.0, 0.0, 0.0), output_step=0.1):
@@ -97,9 +103,9 @@ def test_exudyn_frame_starts_every_body_far_from_the_identity():
     """With several spacecraft, the frame chosen keeps each one's start at least 1 rad from the
     identity for attitudes that are themselves apart (here the identity, a quarter turn and the
     first choice's own turn, which would put the third body at the identity)."""
-    from ggncs_mb.bodies.rigid import _LIE_GROUP_START_ANGLE, _LIE_GROUP_START_AXIS, _rotation
+    from ggncs_mb.bodies.rigid import _LIE_GROUP_START_ANGLE, _LIE_GROUP_START_AXIS
 
-    start = _rotation(_LIE_GROUP_START_ANGLE, _LIE_GROUP_START_AXIS)
+    start = quat_to_matrix(quat_from_axis_angle(_LIE_GROUP_START_AXIS, _LIE_GROUP_START_ANGLE))
     attitudes = [np.eye(3), about_z(np.pi / 2), start.T]
     C_IE = lie_group_frame_C_IE(attitudes)
     assert min(rotation_angle(C_IE.T @ C_IB) for C_IB in attitudes) > 1.0

@@ -34,6 +34,8 @@ import numpy as np
 from exudyn.utilities import MarkerBodyPosition, RigidBodyInertia
 from numpy.typing import ArrayLike
 
+from ..frames.quaternion import matrix_to_quat, quat_error_angle, quat_from_axis_angle, quat_to_matrix
+
 
 @dataclass(frozen=True)
 class RigidBodyItems:
@@ -60,19 +62,6 @@ _LIE_GROUP_START_ANGLE = 2.0
 _LIE_GROUP_START_AXIS = np.array([0.36, 0.48, 0.8])
 
 
-def _rotation(angle: float, axis: np.ndarray) -> np.ndarray:
-    """The rotation matrix of ``angle`` (rad) about the unit ``axis`` (Rodrigues)."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * k @ k
-
-
-def rotation_angle(C: ArrayLike) -> float:
-    """The angle (rad, 0..pi) of the rotation matrix C."""
-    C = np.asarray(C, dtype=float)
-    axis_sin = 0.5 * np.linalg.norm([C[2, 1] - C[1, 2], C[0, 2] - C[2, 0], C[1, 0] - C[0, 1]])
-    return float(np.arctan2(axis_sin, 0.5 * (np.trace(C) - 1.0)))
-
-
 def lie_group_frame_C_IE(C_IB_start: list[np.ndarray]) -> np.ndarray:
     """C_IE, the rotation of exudyn's global frame E from I, for rotation-vector nodes whose bodies
     start at the attitudes ``C_IB_start``: the first starts at C_EB = 2 rad about (0.36, 0.48, 0.8);
@@ -80,9 +69,14 @@ def lie_group_frame_C_IE(C_IB_start: list[np.ndarray]) -> np.ndarray:
     farthest from the identity in E (see the module docstring for why)."""
     if not C_IB_start:
         return np.eye(3)
-    start = _rotation(_LIE_GROUP_START_ANGLE, _LIE_GROUP_START_AXIS)
+    start = quat_to_matrix(quat_from_axis_angle(_LIE_GROUP_START_AXIS, _LIE_GROUP_START_ANGLE))
     candidates = [np.asarray(C_IB, dtype=float) @ start.T for C_IB in C_IB_start]  # C_IE with C_EB = start
-    return max(candidates, key=lambda C_IE: min(rotation_angle(C_IE.T @ C_IB) for C_IB in C_IB_start))
+    identity = np.array([1.0, 0.0, 0.0, 0.0])
+
+    def closest_to_identity(C_IE: np.ndarray) -> float:
+        return min(float(quat_error_angle(identity, matrix_to_quat(C_IE.T @ C_IB))) for C_IB in C_IB_start)
+
+    return max(candidates, key=closest_to_identity)
 
 
 def node_state_I(mbs: exu.MainSystem, node: int, origin_I: ArrayLike,
