@@ -40,6 +40,9 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import block_diag
+
+from ..frames.rotation import skew
 
 FloatArray = NDArray[np.float64]
 
@@ -207,10 +210,7 @@ class ModeSet:
         M6 = np.zeros((n, 6, 6))
         M6[:, :3, :3] = np.asarray(self.grid_masses)[:, None, None] * np.eye(3)
         M6[:, 3:, 3:] = self.grid_inertias
-        s = np.asarray(self.grid_first_moments)
-        S = np.zeros((n, 3, 3))  # [s x]
-        S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -s[:, 2], s[:, 1], -s[:, 0]
-        S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = s[:, 2], -s[:, 1], s[:, 0]
+        S = skew(self.grid_first_moments)  # [s x]
         M6[:, :3, 3:] = -S
         M6[:, 3:, :3] = S
         return M6
@@ -218,11 +218,7 @@ class ModeSet:
     def mass_matrix_6n(self) -> FloatArray:
         """The lumped 6N x 6N mass matrix (grid translations then rotations, per grid), with the
         translation-rotation coupling of the grids' first moments (:meth:`grid_mass_matrices`)."""
-        n = self.n_grids
-        M = np.zeros((6 * n, 6 * n))
-        for k, block in enumerate(self.grid_mass_matrices()):
-            M[6 * k:6 * k + 6, 6 * k:6 * k + 6] = block
-        return M
+        return block_diag(*self.grid_mass_matrices())
 
     def modal_mass(self) -> FloatArray:
         """Phi^T M Phi (n_modes x n_modes) with the lumped 6x6 grid masses (ideally diag(generalized_masses))."""
