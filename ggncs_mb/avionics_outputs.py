@@ -7,11 +7,23 @@ load and pointing channels at the output instants.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
-from .avionics.ports import Truth
-from .avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
+from .avionics.ports import TargetTruth, Truth
+from .avionics.relative_navigation import relative_state_L
+from .avionics.sensors import (
+    Accelerometer,
+    GpsReceiver,
+    Gyro,
+    Magnetometer,
+    RelativeGps,
+    RelativeRangeBearing,
+    StarTracker,
+    SunSensor,
+)
 from .environment.perturbations import BodyState, EnvironmentContext
 from .environment.radiation import eclipse_factor
 from .frames.quaternion import matrix_to_quat, quat_error_angle
@@ -28,12 +40,17 @@ _SENSOR_CHANNELS = {
     Magnetometer: (3, "T", "B", "measured magnetic field"),
     GpsReceiver: (6, "m, m/s", "I", "measured position and velocity"),
     Accelerometer: (3, "m/s^2", "B", "measured specific force"),
+    RelativeRangeBearing: (4, "m, rad, rad, m/s", "S", "measured range, azimuth, elevation, range rate (NaN if "
+                                                       "not measured) of the target"),
+    RelativeGps: (6, "m, m/s", "I", "measured position and velocity of the target from the spacecraft"),
 }
 
 
-def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
+def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState,
+               state_of: Callable[[str], BodyState] | None = None) -> Truth:
     """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun
-    and the magnetic field only when a block due now reads them)."""
+    and the magnetic field only when a block due now reads them; the other spacecraft its relative
+    sensors and navigation look at, through ``state_of(name)``, likewise)."""
     needs_sun, needs_field = sc.avionics.environment_needs(ctx.t)
     sun_I = None
     illumination = 1.0
@@ -58,7 +75,54 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
         speeds = dict(zip(sc.gyrostat.names, sc.gyrostat.speeds(built.mbs, ctx.t).tolist(), strict=True))
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
                  state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
-                 built.planet.equatorial_radius, speeds, sc.total_mass)
+                 built.planet.equatorial_radius, speeds, sc.total_mass, target_truths(sc, ctx.t, state_of))
+
+
+def target_truths(sc, t: float, state_of: Callable[[str], BodyState] | None) -> dict[str, TargetTruth]:
+    """The true states of the spacecraft that ``sc``'s avionics look at now (relative sensors due,
+    the relative navigation's target at a GNC cycle), by name."""
+    if state_of is None:
+        return {}
+    out = {}
+    for name in sc.avionics.targets_needed(t):
+        s = state_of(name)
+        out[name] = TargetTruth(s.r_I, s.v_I, matrix_to_quat(s.C_IB), s.C_IB, s.omega_B)
+    return out
+
+
+def relative_navigation_channels(loop) -> list[ChannelSpec]:
+    """The truth-comparison channels of a GNC with relative navigation (none without one)."""
+    if getattr(loop.gnc, "relative_target", None) is None:
+        return []
+    specs = [ChannelSpec("relative_navigation_error", 6, "m, m/s", "L of the target",
+                         "relative estimate minus the truth at the GNC's latest cycle: [rho_L, rhodot_L]")]
+    if "gnc_relative_covariance" in {c.name for c in loop.gnc.telemetry_channels}:
+        specs.append(ChannelSpec("relative_navigation_nees", 1, "-", "",
+                                 "normalised estimation error squared of the relative filter (chi-square, 6 dof)"))
+    return specs
+
+
+def relative_navigation_sample(loop, telemetry: dict[str, FloatArray]) -> dict[str, FloatArray]:
+    """Values of :func:`relative_navigation_channels`: the GNC's relative estimate against the true
+    relative state of the truth it last ran on (the same instant), in the true L."""
+    target = getattr(loop.gnc, "relative_target", None)
+    if target is None:
+        return {}
+    truth = loop.gnc_truth
+    estimate = np.concatenate([telemetry["gnc_relative_position_L"], telemetry["gnc_relative_velocity_L"]])
+    error = np.full(6, np.nan)
+    if truth is not None and target in truth.targets and np.all(np.isfinite(estimate)):
+        t_state = truth.targets[target]
+        gravity = getattr(loop.gnc.relative_navigation, "gravity", None)
+        rho, rhodot, _, _ = relative_state_L(truth.r_I, truth.v_I, t_state.r_I, t_state.v_I, gravity)
+        error = estimate - np.concatenate([rho, rhodot])
+    out = {"relative_navigation_error": error}
+    if "gnc_relative_covariance" in telemetry:
+        P = telemetry["gnc_relative_covariance"].reshape(6, 6)
+        nees = float(error @ np.linalg.solve(P, error)) if np.all(np.isfinite(error)) and np.all(np.isfinite(P)) \
+            else np.nan
+        out["relative_navigation_nees"] = np.array([nees])
+    return out
 
 
 def avionics_channels(sc) -> list[ChannelSpec]:
@@ -79,6 +143,7 @@ def avionics_channels(sc) -> list[ChannelSpec]:
         if "gnc_q_IB_estimated" in names:
             specs.append(ChannelSpec("attitude_knowledge_error", 1, "rad", "",
                                      "true attitude against the navigation's estimate"))
+        specs += relative_navigation_channels(loop)
     if loop.thrusters:
         specs.append(ChannelSpec("propellant_mass", 1, "kg", "", "propellant left in the thrusters' tanks"))
         specs.append(ChannelSpec("mass", 1, "kg", "", "total mass of the spacecraft"))
@@ -104,6 +169,7 @@ def avionics_sample(sc, state: BodyState) -> dict[str, FloatArray]:
             if key in telemetry:
                 q = telemetry[key]
                 out[channel] = np.array([float(quat_error_angle(q, q_true)) if np.all(np.isfinite(q)) else np.nan])
+        out.update(relative_navigation_sample(loop, telemetry))
     if loop.thrusters:
         out["propellant_mass"] = np.array([sum(t.propellant_mass for t in loop.thrusters
                                                if np.isfinite(t.propellant_mass))])

@@ -255,6 +255,10 @@ class Simulation:
             return BodyState(*sc.tree.hub_state(mbs), sc.total_mass, sc.inertia_B)
         return BodyState(*node_state_I(mbs, sc.body.node, sc.origin_I, sc.C_IE), sc.total_mass, sc.inertia_B)
 
+    def state_of(self, name: str) -> BodyState:
+        """The body state of the spacecraft called ``name`` (for another's relative sensors)."""
+        return self.body_state(next(sc for sc in self.built.spacecraft if sc.name == name))
+
     def context(self, t: float) -> EnvironmentContext:
         b = self.built
         return EnvironmentContext(t, b.epoch, b.planet, b.rotation, b.ephemeris)
@@ -301,7 +305,7 @@ class Simulation:
             if not is_due:
                 continue
             state = self.body_state(sc)
-            truth = make_truth(self.built, sc, ctx, state)
+            truth = make_truth(self.built, sc, ctx, state, self.state_of)
             try:
                 applied = sc.avionics.step(t, truth)
             except Exception as exc:  # a block (a user's GNC class, say) failed: stop, keep what was computed

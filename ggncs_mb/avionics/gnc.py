@@ -32,6 +32,7 @@ from .control import MomentumDumping, PidController, attitude_error
 from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, rotation_matrix
 from .mission import MissionManager
 from .ports import Commands, Measurement
+from .relative_navigation import FilteredRelativeNavigation, RelativeNavigationState
 
 FloatArray = NDArray[np.float64]
 
@@ -265,12 +266,42 @@ class LibraryGnc:
     ])
     _field_B: FloatArray | None = None
     _specific_force_B: FloatArray | None = None
+    # Relative navigation (None: none): IdealRelativeNavigation or FilteredRelativeNavigation. Its
+    # estimate, set each step before the guidance runs (None until the first), is relative_nav_state.
+    relative_navigation: Any = None
+    relative_nav_state: RelativeNavigationState | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.orbit_navigation, FilteredOrbitNavigation):
             self.telemetry_channels.append(TelemetryChannel(
                 "gnc_orbit_covariance", 36, "m^2, m^2/s, m^2/s^2",
                 "covariance of the orbit filter's error in [r_I, v_I], row by row (NaN before the first fix)"))
+        if self.relative_navigation is not None:
+            self.telemetry_channels += [
+                TelemetryChannel("gnc_relative_position_L", 3, "m", "chaser relative to the target, in the target's "
+                                 "LVLH frame (NaN before the first estimate)"),
+                TelemetryChannel("gnc_relative_velocity_L", 3, "m/s", "its rate seen in the target's LVLH frame"),
+                TelemetryChannel("gnc_relative_valid", 1, "-", "1 when a relative measurement was fused recently")]
+        if isinstance(self.relative_navigation, FilteredRelativeNavigation):
+            self.telemetry_channels.append(TelemetryChannel(
+                "gnc_relative_covariance", 36, "m^2, m^2/s, m^2/s^2", "covariance of the relative filter's error in "
+                "[rho_L, rhodot_L], row by row (NaN before the first measurement)"))
+
+    @property
+    def relative_target(self) -> str | None:
+        """The spacecraft the relative navigation is relative to (None without one)."""
+        return None if self.relative_navigation is None else self.relative_navigation.target
+
+    def _thrust_specific_force_I(self, q_IB: FloatArray, specific_force_I: FloatArray | None) -> FloatArray | None:
+        """The chaser's specific force for the relative navigation: the accelerometer's when there is
+        one, else the force the GNC asked for last cycle over the nominal mass (the actuators' errors,
+        the delay and the propellant burnt left out)."""
+        if specific_force_I is not None:
+            return specific_force_I
+        force_B = self.commands.force_B
+        if force_B is None or self.config.mass <= 0.0:
+            return None
+        return rotation_matrix(q_IB) @ (np.asarray(force_B, dtype=float) / self.config.mass)
 
     def _wheel_state(self, measurements: Mapping[str, list[Measurement]]) -> tuple[dict[str, float], FloatArray]:
         speeds: dict[str, float] = {}
@@ -306,6 +337,10 @@ class LibraryGnc:
         if self.orbit_navigation is not None:
             self.orbit_navigation.update(t, measurements, specific_force_I)
             r_I, v_I = self.orbit_navigation.r_I, self.orbit_navigation.v_I
+        if self.relative_navigation is not None:
+            self.relative_nav_state = self.relative_navigation.update(
+                t, measurements, r_I, v_I, q_IB=q_IB, C_IB=rotation_matrix(q_IB), omega_B=omega_B,
+                specific_force_I=self._thrust_specific_force_I(q_IB, specific_force_I))
         speeds, wheel_momentum_B = self._wheel_state(measurements)
         nav = NavigationState(t, q_IB, omega_B, r_I, v_I, self._field_B, speeds)
 
@@ -362,7 +397,20 @@ class LibraryGnc:
             "gnc_dipole_command_B": cmd.dipole_B if cmd.dipole_B is not None else nan3,
             "gnc_position_I_estimated": orbit.r_I if orbit is not None and orbit.r_I is not None else nan3,
             "gnc_velocity_I_estimated": orbit.v_I if orbit is not None and orbit.v_I is not None else nan3,
-        } | self._orbit_covariance()
+        } | self._orbit_covariance() | self._relative_telemetry()
+
+    def _relative_telemetry(self) -> dict[str, FloatArray]:
+        if self.relative_navigation is None:
+            return {}
+        nan3 = np.full(3, np.nan)
+        state = self.relative_nav_state
+        out = {"gnc_relative_position_L": state.rho_L if state is not None else nan3,
+               "gnc_relative_velocity_L": state.rhodot_L if state is not None else nan3,
+               "gnc_relative_valid": np.array([1.0 if state is not None and state.valid else 0.0])}
+        if isinstance(self.relative_navigation, FilteredRelativeNavigation):
+            out["gnc_relative_covariance"] = (state.covariance.ravel() if state is not None
+                                              and state.covariance is not None else np.full(36, np.nan))
+        return out
 
     def _orbit_covariance(self) -> dict[str, FloatArray]:
         orbit = self.orbit_navigation

@@ -62,6 +62,7 @@ class AvionicsLoop:
     commands: Commands = field(default_factory=Commands)
     latest: dict[str, Measurement] = field(default_factory=dict)
     outputs: dict[str, ActuatorOutput] = field(default_factory=dict)
+    gnc_truth: Truth | None = None  # the truth at the GNC's latest cycle (for knowledge-error outputs)
 
     def actuator_interval(self, actuator: Any) -> float:
         return getattr(actuator, "update_interval", actuator.period_s)
@@ -93,6 +94,17 @@ class AvionicsLoop:
                 field = True
         return sun, field
 
+    def targets_needed(self, t: float) -> list[str]:
+        """The spacecraft whose true state the blocks due at t read: the targets of the relative
+        sensors sampling now and, at a GNC cycle, the GNC's relative-navigation target (kept with
+        :attr:`gnc_truth` to compare the estimate with)."""
+        names = [item.sensor.target for item in self.sensors
+                 if getattr(item.sensor, "target", None) is not None and is_instant(t, item.period_s)]
+        target = getattr(self.gnc, "relative_target", None)
+        if target is not None and is_instant(t, self.gnc_period_s):
+            names.append(target)
+        return sorted(set(names))
+
     @property
     def wheel_assemblies(self) -> list[ReactionWheelAssembly]:
         return [a for a in self.actuators if isinstance(a, ReactionWheelAssembly)]
@@ -116,6 +128,7 @@ class AvionicsLoop:
                 speeds = np.array([truth.wheel_speeds.get(w.name, 0.0) for w in assembly.wheels])
                 self._inbox.setdefault(assembly.name, []).append(Measurement(t, speeds))
             inbox, self._inbox = self._inbox, {}
+            self.gnc_truth = truth
             self._command_queue.append((t + self.gnc_delay_s, self.gnc.step(t, inbox)))
         while self._command_queue and self._command_queue[0][0] <= t + 1e-9:
             self.commands = self._command_queue.popleft()[1]

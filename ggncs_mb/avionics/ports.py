@@ -17,6 +17,21 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+class TargetTruth:
+    """The true state of another spacecraft of the scenario that a sensor looks at (a target).
+
+    ``r_I``, ``v_I``: its centre of mass in I (m, m/s); ``q_IB``: its attitude (scalar first, its own
+    body frame B to I), ``C_IB`` the matrix; ``omega_B``: its angular velocity relative to I in its B (rad/s).
+    """
+
+    r_I: FloatArray
+    v_I: FloatArray
+    q_IB: FloatArray
+    C_IB: FloatArray
+    omega_B: FloatArray
+
+
+@dataclass(frozen=True)
 class Truth:
     """The true state of one spacecraft and its surroundings at time ``t`` (s from the epoch).
 
@@ -31,6 +46,8 @@ class Truth:
     - ``planet_radius``: the central body's equatorial radius (m), for Earth-limb exclusion.
     - ``wheel_speeds``: each wheel's spin rate relative to the body (rad/s), by wheel name.
     - ``mass``: current total mass (kg).
+    - ``targets``: the true states of the other spacecraft this one's sensors name as their
+      ``target`` (by spacecraft name), filled only at the instants a block needs them.
     """
 
     t: float
@@ -46,6 +63,7 @@ class Truth:
     planet_radius: float = 6378137.0
     wheel_speeds: dict[str, float] = field(default_factory=dict)
     mass: float = 0.0
+    targets: dict[str, TargetTruth] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

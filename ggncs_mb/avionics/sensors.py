@@ -584,3 +584,174 @@ class GpsReceiver:
         if self._noisy:
             value = value + self._sigma * self._rng.standard_normal(6)
         return Measurement(t=truth.t, value=value)
+
+
+# --------------------------------------------------------------------------------------------------
+# Relative sensors: range/bearing to another spacecraft, relative GPS
+# --------------------------------------------------------------------------------------------------
+
+
+class RelativeRangeBearing:
+    """Range and bearing of a target spacecraft (a lidar or a camera with ranging). Output:
+    [range (m), azimuth (rad), elevation (rad), range rate (m/s)] of the target point seen from the
+    sensor, in the sensor frame S; the range rate is NaN unless ``range_rate`` is set.
+
+    Geometry: the sensor sits at ``position_B`` (m, from the chaser's centre of mass, in B) with its
+    frame S given by ``C_BS`` (boresight z_S); the target point is ``target_point_B`` (m, from the
+    target's centre of mass, in the target's body frame). With u_S the line of sight from the sensor
+    to that point in S, u_S = range [cos(el) sin(az), sin(el), cos(el) cos(az)], i.e.
+    az = atan2(u_x, u_z), el = atan2(u_y, hypot(u_x, u_z)). The range rate is d(range)/dt, the
+    line-of-sight component of the point's velocity relative to the sensor's (both moving with their
+    bodies' rates).
+
+    Errors (all zero by default): range noise of std sqrt(range_noise^2 + (range_noise_fraction
+    range)^2) (m), ``angle_noise`` (rad, each angle), ``range_rate_noise`` (m/s), and constant
+    biases ``range_bias`` (m), ``angle_bias`` ([az, el], rad), ``range_rate_bias`` (m/s); all white
+    and Gaussian, independent between samples.
+
+    No output (``valid=False``) when the target's truth is missing, when the true line of sight is
+    outside the field of view (its angle from the boresight at least ``fov_half_angle``) or the true
+    range outside [``min_range``, ``max_range``]. Left out: occultation by the Earth or the target's
+    own shape, lighting, the sensor's latency within the sample, multipath and outliers.
+    """
+
+    WIDTH = 4
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        name: str = "range_bearing",
+        *,
+        target: str,
+        C_BS: ArrayLike | None = None,
+        position_B: ArrayLike = 0.0,
+        target_point_B: ArrayLike = 0.0,
+        range_noise: float = 0.0,
+        range_noise_fraction: float = 0.0,
+        angle_noise: float = 0.0,
+        range_bias: float = 0.0,
+        angle_bias: ArrayLike = (0.0, 0.0),
+        fov_half_angle: float = math.pi,
+        min_range: float = 0.0,
+        max_range: float | None = None,
+        range_rate: bool = False,
+        range_rate_noise: float = 0.0,
+        range_rate_bias: float = 0.0,
+    ) -> None:
+        self.name = str(name)
+        self.target = str(target)
+        self._rng = rng
+        self._C_BS = _rotation_matrix(C_BS, "C_BS")
+        self._position_B = _vector3(position_B, "position_B")
+        self._point_T = _vector3(target_point_B, "target_point_B")
+        self._sigma_r = _nonnegative(range_noise, "range_noise")
+        self._sigma_frac = _nonnegative(range_noise_fraction, "range_noise_fraction")
+        self._sigma_angle = _nonnegative(angle_noise, "angle_noise")
+        self._bias = np.array([float(range_bias), *np.broadcast_to(np.asarray(angle_bias, dtype=float), (2,)),
+                               float(range_rate_bias)])
+        if not np.all(np.isfinite(self._bias)):
+            raise ValueError(f"biases must be finite, got {self._bias}")
+        fov = float(fov_half_angle)
+        if not 0.0 < fov <= math.pi:
+            raise ValueError(f"fov_half_angle must be in (0, pi] rad, got {fov}")
+        self._fov = fov
+        self._min_range = _nonnegative(min_range, "min_range")
+        self._max_range = _positive_or_none(max_range, "max_range")
+        if self._max_range is not None and self._max_range <= self._min_range:
+            raise ValueError(f"max_range ({self._max_range}) must exceed min_range ({self._min_range})")
+        self.range_rate = bool(range_rate)
+        self._sigma_rr = _nonnegative(range_rate_noise, "range_rate_noise")
+        self._noisy = bool(self._sigma_r or self._sigma_frac or self._sigma_angle
+                           or (self.range_rate and self._sigma_rr))
+
+    @property
+    def C_BS(self) -> FloatArray:
+        return self._C_BS.copy()
+
+    @property
+    def position_B(self) -> FloatArray:
+        return self._position_B.copy()
+
+    def line_of_sight(self, truth: Truth) -> tuple[FloatArray, FloatArray] | None:
+        """The true line of sight u_S (m) from the sensor to the target point and its rate du/dt
+        expressed in S (m/s, the rate in I of the vector, in S components); None without the truth."""
+        target = truth.targets.get(self.target)
+        if target is None:
+            return None
+        point_I = target.r_I + target.C_IB @ self._point_T
+        point_v_I = target.v_I + target.C_IB @ np.cross(target.omega_B, self._point_T)
+        sensor_I = truth.r_I + truth.C_IB @ self._position_B
+        sensor_v_I = truth.v_I + truth.C_IB @ np.cross(truth.omega_B, self._position_B)
+        C_SI = self._C_BS.T @ truth.C_IB.T
+        return C_SI @ (point_I - sensor_I), C_SI @ (point_v_I - sensor_v_I)
+
+    def measure(self, truth: Truth) -> Measurement:
+        """[range, azimuth, elevation, range rate] at ``truth.t``, or NaNs with ``valid=False``."""
+        seen = self.line_of_sight(truth)
+        if seen is None:
+            return _invalid(truth.t, self.WIDTH)
+        u_S, w_S = seen
+        rng = float(np.linalg.norm(u_S))
+        if rng <= 0.0 or rng < self._min_range or (self._max_range is not None and rng > self._max_range):
+            return _invalid(truth.t, self.WIDTH)
+        if _angle_between(u_S, np.array([0.0, 0.0, 1.0])) >= self._fov:
+            return _invalid(truth.t, self.WIDTH)
+        az = math.atan2(u_S[0], u_S[2])
+        el = math.atan2(u_S[1], math.hypot(u_S[0], u_S[2]))
+        rr = float(u_S @ w_S) / rng if self.range_rate else math.nan
+        value = np.array([rng, az, el, rr]) + self._bias
+        if self._noisy:
+            n = self._rng.standard_normal(4 if self.range_rate else 3)
+            sigma_range = math.hypot(self._sigma_r, self._sigma_frac * rng)
+            value[:3] += np.array([sigma_range, self._sigma_angle, self._sigma_angle]) * n[:3]
+            if self.range_rate:
+                value[3] += self._sigma_rr * n[3]
+        if not self.range_rate:
+            value[3] = math.nan
+        return Measurement(t=truth.t, value=value)
+
+
+class RelativeGps:
+    """Relative GNSS (a differential carrier-phase solution between the chaser's and the target's
+    receivers). Output: [r_t - r_c (3, m), v_t - v_c (3, m/s)] in I, the target's centre of mass from
+    the chaser's, plus a constant bias (``position_bias``, ``velocity_bias``: 3-vectors or scalars)
+    and white Gaussian noise (``position_noise`` m, ``velocity_noise`` m/s, std per axis and sample)
+    of the difference.
+
+    ``valid=False`` when the target's truth is missing. Left out: antenna lever arms, the integer
+    ambiguity (taken as fixed), time correlation of the carrier-phase error, multipath, outages.
+    """
+
+    WIDTH = 6
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        name: str = "relative_gps",
+        *,
+        target: str,
+        position_noise: float = 0.0,
+        velocity_noise: float = 0.0,
+        position_bias: ArrayLike = 0.0,
+        velocity_bias: ArrayLike = 0.0,
+    ) -> None:
+        self.name = str(name)
+        self.target = str(target)
+        self._rng = rng
+        self._sigma = np.repeat(
+            [_nonnegative(position_noise, "position_noise"), _nonnegative(velocity_noise, "velocity_noise")], 3
+        )
+        self._noisy = bool(np.any(self._sigma))
+        self._bias = np.concatenate(
+            [_vector3(position_bias, "position_bias"), _vector3(velocity_bias, "velocity_bias")]
+        )
+
+    def measure(self, truth: Truth) -> Measurement:
+        """The measured [r_t - r_c, v_t - v_c] (m, m/s, I) at ``truth.t``."""
+        target = truth.targets.get(self.target)
+        if target is None:
+            return _invalid(truth.t, self.WIDTH)
+        value = np.concatenate([target.r_I - truth.r_I, target.v_I - truth.v_I]) + self._bias
+        if self._noisy:
+            value = value + self._sigma * self._rng.standard_normal(6)
+        return Measurement(t=truth.t, value=value)

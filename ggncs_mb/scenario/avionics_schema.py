@@ -4,6 +4,7 @@ Units follow the data sheets a GNC engineer reads (deg/h, deg/sqrt(h), arcsec, n
 each field; ``*_si`` helpers convert. Layout::
 
     [[vehicles.NAME.sensors]]     type = gyro | star_tracker | sun_sensor | magnetometer | gps | accelerometer
+                                         | relative_range_bearing | relative_gps (these name a target spacecraft)
     [[vehicles.NAME.actuators]]   type = torquer | reaction_wheels | magnetorquers | thrusters
     [spacecraft.gnc]              rate, delay, navigation, modes and events, control, or a user's class
 
@@ -92,8 +93,55 @@ class AccelerometerSection(SensorBase):
     saturation_m_s2: float | None = Field(None, gt=0.0)
 
 
+class RelativeRangeBearingSection(SensorBase):
+    """Range, azimuth, elevation (and optionally range rate) of another spacecraft (the ``target``),
+    lidar- or camera-like, in the sensor frame S (boresight z_S); no output outside the field of
+    view or the range limits."""
+
+    type: Literal["relative_range_bearing"]
+    target: str = Field(description="name of another [[spacecraft]] of the scenario")
+    orientation: OrientationSection = Field(OrientationSection(), description="sensor frame S in B; boresight z_S")
+    position_G_m: Position_m = Field([0.0, 0.0, 0.0], description="where the sensor sits, in the body frame G")
+    target_point_m: Vector3 = Field([0.0, 0.0, 0.0], description="point seen, from the target's centre of mass, "
+                                                                 "in the target's body frame")
+    range_noise_m: float = Field(0.0, ge=0.0, description="1 sigma, added in quadrature to the proportional part")
+    range_noise_fraction: float = Field(0.0, ge=0.0, description="1 sigma, as a fraction of the range")
+    angle_noise_deg: float = Field(0.0, ge=0.0, description="1 sigma per angle")
+    range_bias_m: float = 0.0
+    angle_bias_deg: Annotated[list[float], Field(min_length=2, max_length=2)] = Field(
+        [0.0, 0.0], description="azimuth, elevation")
+    field_of_view_deg: float = Field(180.0, gt=0.0, le=180.0, description="half-cone about the boresight")
+    min_range_m: float = Field(0.0, ge=0.0)
+    max_range_m: float | None = Field(None, gt=0.0)
+    range_rate: bool = Field(False, description="also measure the range rate")
+    range_rate_noise_m_s: float = Field(0.0, ge=0.0, description="1 sigma")
+    range_rate_bias_m_s: float = 0.0
+
+    @model_validator(mode="after")
+    def _ranges(self) -> RelativeRangeBearingSection:
+        if self.max_range_m is not None and self.max_range_m <= self.min_range_m:
+            raise PydanticCustomError("range", "max_range_m ({high}) must exceed min_range_m ({low})",
+                                      {"high": self.max_range_m, "low": self.min_range_m})
+        return self
+
+
+class RelativeGpsSection(SensorBase):
+    """Relative GNSS (differential carrier phase): the ``target``'s position and velocity from the
+    chaser's, in I, with the noise and bias of the difference."""
+
+    type: Literal["relative_gps"]
+    target: str = Field(description="name of another [[spacecraft]] of the scenario")
+    position_noise_m: float = Field(0.0, ge=0.0, description="1 sigma per axis")
+    velocity_noise_m_s: float = Field(0.0, ge=0.0, description="1 sigma per axis")
+    position_bias_m: Vector3 = [0.0, 0.0, 0.0]
+    velocity_bias_m_s: Vector3 = [0.0, 0.0, 0.0]
+
+
+RELATIVE_SENSOR_TYPES = ("relative_range_bearing", "relative_gps")
+
 SensorSection = Annotated[GyroSection | StarTrackerSection | SunSensorSection | MagnetometerSection | GpsSection
-                          | AccelerometerSection, Field(discriminator="type")]
+                          | AccelerometerSection | RelativeRangeBearingSection | RelativeGpsSection,
+                          Field(discriminator="type")]
 
 
 class ActuatorBase(Section):
@@ -190,6 +238,23 @@ class OrbitFilterSection(Section):
     initial_velocity_sigma_m_s: float = Field(1.0, gt=0.0)
 
 
+class RelativeFilterSection(Section):
+    """Tuning of the relative-navigation EKF."""
+
+    # Default 1e-9 m^2/s^3 (a white relative acceleration of 3e-5 m/s/sqrt(s)): the filter models the
+    # point mass and J2 of both orbits; what it leaves out at ~1 km is the differential field beyond
+    # J2 (its gradient, ~2e-9 1/s^2 for GGM03S at 7000 km, times 1 km: 2e-6 m/s^2, correlated over
+    # minutes: q ~ sigma^2 tau ~ 1e-9) and differential drag (1e-7 m/s^2 for like spacecraft at 500 km).
+    # Raise it for thrust the filter takes from commands (no accelerometer): the PWM and minimum-bit
+    # errors of the thrusters are not in its model.
+    acceleration_psd: float = Field(1e-9, ge=0.0, description="m^2/s^3: white relative acceleration "
+                                                              "the filter does not model (see the comment)")
+    initial_position_sigma_m: float = Field(10.0, gt=0.0)
+    initial_velocity_sigma_m_s: float = Field(0.1, gt=0.0)
+    stale_after_s: float = Field(60.0, gt=0.0, description="the estimate is flagged invalid after this long "
+                                                           "without a relative measurement")
+
+
 class NavigationSection(Section):
     attitude: Literal["ideal", "filter"] = Field("ideal", description="ideal: the measurements as they are")
     orbit: Literal["none", "ideal", "filter"] = "none"
@@ -200,6 +265,10 @@ class NavigationSection(Section):
     magnetometer: str | None = None
     attitude_filter: AttitudeFilterSection = AttitudeFilterSection()
     orbit_filter: OrbitFilterSection = OrbitFilterSection()
+    relative_gps: str | None = Field(None, description="relative navigation: a relative_gps sensor's name")
+    range_bearing: str | None = Field(None, description="relative navigation (filter): a relative_range_bearing "
+                                                        "sensor's name")
+    relative_filter: RelativeFilterSection = RelativeFilterSection()
 
 
 class ModeSection(Section):
@@ -269,6 +338,10 @@ class GncSection(Section):
     initial_mode: str | None = None
     events: list[EventSection] = Field(default_factory=list)
     control: ControlSection | None = None
+    relative_navigation: Literal["none", "ideal", "filter"] = Field(
+        "none", description="the chaser's state relative to `target` in the target's LVLH frame: ideal (relative "
+                            "GPS as measured) or filter (EKF on relative GPS and/or range/bearing)")
+    target: str | None = Field(None, description="the spacecraft the relative navigation is relative to")
 
     @model_validator(mode="after")
     def _complete(self) -> GncSection:
@@ -299,4 +372,55 @@ class GncSection(Section):
             raise PydanticCustomError("gnc", "orbit navigation needs gps (a sensor name)")
         if any(m.guidance == "nadir" for m in self.modes) and nav.orbit == "none":
             raise PydanticCustomError("gnc", "nadir guidance needs orbit navigation: set navigation.orbit")
+        if self.relative_navigation != "none":
+            if self.target is None:
+                raise PydanticCustomError("gnc", "relative_navigation needs target (a spacecraft's name)")
+            if nav.orbit == "none":
+                raise PydanticCustomError("gnc", "relative_navigation needs orbit navigation (the target's orbit is "
+                                                 "the chaser's minus the relative state): set navigation.orbit")
+            if self.relative_navigation == "ideal" and nav.relative_gps is None:
+                raise PydanticCustomError("gnc", "relative_navigation = 'ideal' needs navigation.relative_gps "
+                                                 "(a sensor name)")
+            if nav.relative_gps is None and nav.range_bearing is None:
+                raise PydanticCustomError("gnc", "relative_navigation = 'filter' needs navigation.relative_gps "
+                                                 "and/or navigation.range_bearing (sensor names)")
         return self
+
+
+def relative_problems(where: str, sensors: list[Any], vehicle_name: str | None, spacecraft: str,
+                      gnc: GncSection | None, names: list[str]) -> list[str]:
+    """A spacecraft's relative sensors and relative navigation against the scenario's spacecraft
+    ``names``: each ``target`` names another spacecraft; the GNC's sensors look at its target."""
+    problems = []
+    known = ", ".join(names)
+    for k, sensor in enumerate(sensors):
+        if sensor.type not in RELATIVE_SENSOR_TYPES:
+            continue
+        field_name = f"vehicles.{vehicle_name}.sensors[{k}].target" if vehicle_name else f"{where}.sensors[{k}].target"
+        if sensor.target not in names:
+            problems.append(f"{field_name}: {sensor.target!r} is not a spacecraft of the scenario (spacecraft: "
+                            f"{known})")
+        elif sensor.target == spacecraft:
+            problems.append(f"{field_name}: spacecraft {spacecraft!r} ({where}) is built from this vehicle and cannot "
+                            "be its own target")
+    if gnc is None or gnc.custom_class is not None or gnc.relative_navigation == "none":
+        return problems
+    if gnc.target not in names or gnc.target == spacecraft:
+        problems.append(f"{where}.gnc.target: expected another spacecraft of the scenario, got {gnc.target!r} "
+                        f"(spacecraft: {known})")
+    by_name = {s.name: s for s in sensors}
+    for kind, name in (("relative_gps", gnc.navigation.relative_gps),
+                       ("relative_range_bearing", gnc.navigation.range_bearing)):
+        if name is None:
+            continue
+        key = "relative_gps" if kind == "relative_gps" else "range_bearing"
+        sensor = by_name.get(name)
+        if sensor is None:
+            problems.append(f"{where}.gnc.navigation.{key}: the vehicle has no sensor {name!r} "
+                            f"(its sensors: {', '.join(by_name) or 'none'})")
+        elif sensor.type != kind:
+            problems.append(f"{where}.gnc.navigation.{key}: sensor {name!r} is a {sensor.type}, not a {kind}")
+        elif sensor.target != gnc.target:
+            problems.append(f"{where}.gnc.navigation.{key}: sensor {name!r} looks at {sensor.target!r}, not at the "
+                            f"GNC's target {gnc.target!r}")
+    return problems

@@ -39,7 +39,23 @@ from ..avionics.guidance import InertialPointing, NadirPointing, Slew, SunPointi
 from ..avionics.loop import AvionicsLoop, ScheduledSensor
 from ..avionics.mission import Event, MissionManager
 from ..avionics.navigation import AttitudeFilter, OrbitFilter
-from ..avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
+from ..avionics.relative_navigation import (
+    FilteredRelativeNavigation,
+    GravityModel,
+    IdealRelativeNavigation,
+    RangeBearingGeometry,
+    RelativeNavigationFilter,
+)
+from ..avionics.sensors import (
+    Accelerometer,
+    GpsReceiver,
+    Gyro,
+    Magnetometer,
+    RelativeGps,
+    RelativeRangeBearing,
+    StarTracker,
+    SunSensor,
+)
 from ..avionics.streams import block_stream
 from ..environment.gravity import ZonalGravity
 from ..frames.quaternion import matrix_to_quat, quat_from_axis_angle, quat_multiply
@@ -58,9 +74,12 @@ def _misalignment(values: list[float]) -> np.ndarray:
     return np.array([[0.0, xy, xz], [yx, 0.0, yz], [zx, zy, 0.0]])
 
 
-def make_sensor(section: Any, rng: np.random.Generator) -> Any:
-    """The sensor block of a sensor section (SI parameters)."""
+def make_sensor(section: Any, rng: np.random.Generator, com_G: np.ndarray | None = None) -> Any:
+    """The sensor block of a sensor section (SI parameters); ``com_G``: the spacecraft's centre of
+    mass in G, from which a relative sensor's position is taken (None: at G's origin)."""
     kind = section.type
+    if kind in ("relative_range_bearing", "relative_gps"):
+        return make_relative_sensor(section, rng, com_G)
     if kind == "gyro":
         return Gyro(rng, section.name, bias=np.asarray(section.bias_deg_h) * DEG_PER_HOUR,
                     angle_random_walk=math.radians(section.angle_random_walk_deg_rt_h) / 60.0,
@@ -185,7 +204,7 @@ def load_user_class(spec: str, base_dir: Path | None) -> type:
 
 
 def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, base_dir: Path | None,
-             sun_position_I: Any, gravity: Any = None) -> Any:
+             sun_position_I: Any, gravity: Any = None, com_G: np.ndarray | None = None) -> Any:
     """The GNC of a spacecraft; ``gravity`` is the environment's central-gravity block (None: no
     gravity), of which the orbit filter models the point mass and J2."""
     if gnc.custom_class is not None:
@@ -226,8 +245,72 @@ def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, bas
     if control.momentum_dumping_gain_1_s > 0.0:
         dumping = MomentumDumping(control.momentum_dumping_gain_1_s,
                                   magnetorquers[0].max_dipole_A_m2 if magnetorquers else None)
+    relative = make_relative_navigation(gnc, sensors, config, gravity, com_G)
     return LibraryGnc(config, attitude, modes, mission, controller, orbit, nav.accelerometer, nav.magnetometer,
-                      dumping)
+                      dumping, relative_navigation=relative)
+
+
+def make_relative_sensor(section: Any, rng: np.random.Generator, com_G: np.ndarray | None) -> Any:
+    """A relative_range_bearing or relative_gps sensor block."""
+    if section.type == "relative_gps":
+        return RelativeGps(rng, section.name, target=section.target, position_noise=section.position_noise_m,
+                           velocity_noise=section.velocity_noise_m_s, position_bias=section.position_bias_m,
+                           velocity_bias=section.velocity_bias_m_s)
+    position_B = np.asarray(section.position_G_m, dtype=float) - (np.zeros(3) if com_G is None else com_G)
+    return RelativeRangeBearing(
+        rng, section.name, target=section.target, C_BS=section.orientation.matrix(), position_B=position_B,
+        target_point_B=section.target_point_m, range_noise=section.range_noise_m,
+        range_noise_fraction=section.range_noise_fraction, angle_noise=math.radians(section.angle_noise_deg),
+        range_bias=section.range_bias_m, angle_bias=np.radians(section.angle_bias_deg),
+        fov_half_angle=math.radians(section.field_of_view_deg), min_range=section.min_range_m,
+        max_range=section.max_range_m, range_rate=section.range_rate, range_rate_noise=section.range_rate_noise_m_s,
+        range_rate_bias=section.range_rate_bias_m_s)
+
+
+def onboard_gravity(mu: float, gravity: Any) -> GravityModel:
+    """The central field as the flight software models it: the point mass and, when the
+    environment's field is zonal or a harmonic expansion, its J2 about the same pole."""
+    if isinstance(gravity, ZonalGravity):
+        return GravityModel(mu, float(gravity.zonal_j.get(2, 0.0)), gravity.radius,
+                            tuple(float(c) for c in gravity.pole_I))
+    return GravityModel(mu)
+
+
+def make_relative_navigation(gnc: GncSection, sensors: dict[str, Any], config: GncConfig, gravity: Any,
+                             com_G: np.ndarray | None = None) -> Any:
+    """The relative navigation of ``gnc`` (None when it has none). The filter's noise terms come from
+    the sensors' sections (floors 1 mm, 1 um/s, 1 urad, so that an ideal sensor still gives a
+    finite gain)."""
+    if gnc.relative_navigation == "none":
+        return None
+    nav = gnc.navigation
+    settings = nav.relative_filter
+    model = onboard_gravity(config.mu, gravity)
+    if gnc.relative_navigation == "ideal":
+        return IdealRelativeNavigation(nav.relative_gps, gnc.target, model, settings.stale_after_s)
+    gps_R = geometry = None
+    if nav.relative_gps is not None:
+        s = sensors[nav.relative_gps]
+        gps_R = np.diag([max(s.position_noise_m, 1e-3) ** 2] * 3 + [max(s.velocity_noise_m_s, 1e-6) ** 2] * 3)
+    if nav.range_bearing is not None:
+        s = sensors[nav.range_bearing]
+        geometry = RangeBearingGeometry(
+            s.orientation.matrix(), np.asarray(s.position_G_m, dtype=float) - (np.zeros(3) if com_G is None else com_G),
+            s.range_rate,
+            max(s.range_noise_m, 1e-3), s.range_noise_fraction, max(math.radians(s.angle_noise_deg), 1e-6),
+            max(s.range_rate_noise_m_s, 1e-6))
+    psd = settings.acceleration_psd
+    if nav.accelerometer is not None:
+        psd += sensors[nav.accelerometer].velocity_random_walk_m_s_rt_s ** 2
+
+    def make(rho_L: np.ndarray, rhodot_L: np.ndarray, r_t: np.ndarray, v_t: np.ndarray, t: float) -> Any:
+        return RelativeNavigationFilter(rho_L, rhodot_L, r_t, v_t, gravity=model,
+                                        sigma_position=settings.initial_position_sigma_m,
+                                        sigma_velocity=settings.initial_velocity_sigma_m_s, acceleration_psd=psd,
+                                        t0=t)
+
+    return FilteredRelativeNavigation(gnc.target, model, make, nav.relative_gps, nav.range_bearing, geometry, gps_R,
+                                      settings.stale_after_s)
 
 
 def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
@@ -286,7 +369,7 @@ def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: Veh
     if not vehicle.sensors and not vehicle.actuators and instance.gnc is None:
         return None
     seed = scenario.simulation.seed
-    sensors = [ScheduledSensor(make_sensor(s, block_stream(seed, f"{instance.name}/sensors/{s.name}")),
+    sensors = [ScheduledSensor(make_sensor(s, block_stream(seed, f"{instance.name}/sensors/{s.name}"), com_G),
                                s.period_s, s.delay_s) for s in vehicle.sensors]
     actuators = [make_actuator(a, vehicle, com_G, block_stream(seed, f"{instance.name}/actuators/{a.name}"))
                  for a in vehicle.actuators]
@@ -302,5 +385,5 @@ def make_avionics(scenario: Scenario, instance: SpacecraftInstance, vehicle: Veh
             raise AvionicsBuildError(f"spacecraft {instance.name}: gnc.custom_class {instance.gnc.custom_class!r} "
                                      "runs Python code; allow it with --allow-user-code (Python: "
                                      "load_scenario(..., allow_user_code=True))")
-        gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I, gravity)
+        gnc = make_gnc(instance.gnc, config, vehicle, scenario.base_dir, sun_position_I, gravity, com_G)
     return AvionicsLoop(sensors, gnc, period, delay, actuators)

@@ -32,7 +32,7 @@ from ..frames.kepler import kepler_to_cartesian, mean_to_true_anomaly
 from ..frames.quaternion import matrix_to_quat
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 from ..frames.time import TimeScaleError, parse_utc
-from .avionics_schema import ActuatorSection, GncSection, SensorSection
+from .avionics_schema import ActuatorSection, GncSection, SensorSection, relative_problems
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
 MAX_BODY_RATE_DEG_S = 36_000.0  # 100 revolutions per second; the fastest spin-stabilised craft turn at ~1
@@ -843,6 +843,9 @@ class Scenario(Section):
         for k, sc in enumerate(self.spacecraft):
             if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles):
                 problems += _gnc_problems(f"spacecraft[{k}].gnc", sc.gnc, self.vehicle_of(sc), self.environment)
+            if sc.vehicle is None or sc.vehicle in self.vehicles:  # targets of relative sensors and navigation
+                problems += relative_problems(f"spacecraft[{k}]", self.vehicle_of(sc).sensors, sc.vehicle, sc.name,
+                                              sc.gnc, names)
         if problems:
             raise PydanticCustomError("scenario", "{problems}", {"problems": "\n".join(problems)})
         return self
