@@ -36,7 +36,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dpotrf, dpotrs
 
+from ..frames.rotation import cross3
 from .navigation import _accel, _gradient
 from .ports import Measurement
 
@@ -111,12 +113,12 @@ def lvlh_frame(r_I: ArrayLike, v_I: ArrayLike, a_I: ArrayLike | None = None) -> 
     v_I (m/s) with acceleration a_I (m/s^2, I; None: no out-of-plane rate term)."""
     r = np.asarray(r_I, dtype=float)
     v = np.asarray(v_I, dtype=float)
-    h = np.cross(r, v)
+    h = cross3(r, v)
     hn = math.sqrt(float(h @ h))
     rn2 = float(r @ r)
     z = -r / math.sqrt(rn2)
     y = -h / hn
-    C_LI = np.array([np.cross(y, z), y, z])
+    C_LI = np.array([cross3(y, z), y, z])
     wz = 0.0 if a_I is None else math.sqrt(rn2) * float(np.asarray(a_I, dtype=float) @ y) / hn
     return C_LI, np.array([0.0, -hn / rn2, wz])
 
@@ -146,7 +148,7 @@ def relative_state_L(r_chaser_I: ArrayLike, v_chaser_I: ArrayLike, r_target_I: A
     dr = np.asarray(r_chaser_I, dtype=float) - np.asarray(r_target_I, dtype=float)
     dv = np.asarray(v_chaser_I, dtype=float) - np.asarray(v_target_I, dtype=float)
     rho = C_LI @ dr
-    return rho, C_LI @ dv - np.cross(omega_L, rho), C_LI, omega_L
+    return rho, C_LI @ dv - cross3(omega_L, rho), C_LI, omega_L
 
 
 def chaser_state_I(rho_L: ArrayLike, rhodot_L: ArrayLike, r_target_I: ArrayLike, v_target_I: ArrayLike,
@@ -157,7 +159,7 @@ def chaser_state_I(rho_L: ArrayLike, rhodot_L: ArrayLike, r_target_I: ArrayLike,
     C_LI, omega_L = lvlh_frame(r_target_I, v_target_I, a_t)
     rho = np.asarray(rho_L, dtype=float)
     return (np.asarray(r_target_I, dtype=float) + C_LI.T @ rho,
-            np.asarray(v_target_I, dtype=float) + C_LI.T @ (np.asarray(rhodot_L, dtype=float) + np.cross(omega_L, rho)))
+            np.asarray(v_target_I, dtype=float) + C_LI.T @ (np.asarray(rhodot_L, dtype=float) + cross3(omega_L, rho)))
 
 
 def _newest_valid(items: list[Measurement]) -> Measurement | None:
@@ -275,6 +277,7 @@ class RelativeNavigationFilter:
         self._t = float(t0)
         self._innovation: FloatArray | None = None
         self._innovation_cov: FloatArray | None = None
+        self._frame: tuple[FloatArray, FloatArray] | None = None
 
     # -- state -----------------------------------------------------------------------------------
 
@@ -312,8 +315,10 @@ class RelativeNavigationFilter:
         return None if self._innovation_cov is None else self._innovation_cov.copy()
 
     def frame(self) -> tuple[FloatArray, FloatArray]:
-        """C_LI and omega_L of the target's L now."""
-        return lvlh_frame(self._r_t, self._v_t, self._gravity.acceleration(self._r_t))
+        """C_LI and omega_L of the target's L now (computed once per target state)."""
+        if self._frame is None:
+            self._frame = lvlh_frame(self._r_t, self._v_t, self._gravity.acceleration(self._r_t))
+        return self._frame
 
     def state(self, valid: bool = True) -> RelativeNavigationState:
         C_LI, omega_L = self.frame()
@@ -326,6 +331,7 @@ class RelativeNavigationFilter:
         C0, w0 = self.frame()
         self._r_t = np.asarray(r_target_I, dtype=float).copy()
         self._v_t = np.asarray(v_target_I, dtype=float).copy()
+        self._frame = None
         C1, w1 = self.frame()
         M = lvlh_transform(C1, w1) @ lvlh_transform_inverse(C0, w0)
         self._x = M @ self._x
@@ -373,6 +379,7 @@ class RelativeNavigationFilter:
             P = Phi @ P @ Phi.T + Q
         self._r_t = np.array(xt[:3])
         self._v_t = np.array(xt[3:])
+        self._frame = None
         C1, w1 = self.frame()
         T1 = lvlh_transform(C1, w1)
         self._x = T1 @ (np.array(xc) - np.array(xt))
@@ -385,7 +392,7 @@ class RelativeNavigationFilter:
     def _update(self, nu: FloatArray, H: FloatArray, R: FloatArray) -> None:
         P = self._P
         S = H @ P @ H.T + R
-        K = np.linalg.solve(S, H @ P).T  # P H^T S^-1, S and P symmetric
+        K = _spd_solve(S, H @ P).T  # P H^T S^-1, S and P symmetric
         self._x = self._x + K @ nu
         A = np.eye(6) - K @ H
         P_new = A @ P @ A.T + K @ R @ K.T
@@ -427,7 +434,7 @@ class RelativeNavigationFilter:
                 np.concatenate([d_el, np.zeros(3)])]
         pred = [rng, az, el]
         if geometry.range_rate:
-            w_I = -C_IL @ (rhodot + np.cross(w, rho)) - C_IB @ np.cross(omega_B, geometry.position_B)
+            w_I = -C_IL @ (rhodot + cross3(w, rho)) - C_IB @ cross3(omega_B, geometry.position_B)
             rr = float(u_I @ w_I) / rng
             d_rho = (w_I / rng - rr * u_I / rng**2) @ (-C_IL) + (u_I / rng) @ (-C_IL @ _skew(w))
             d_rhodot = (u_I / rng) @ (-C_IL)
@@ -455,6 +462,16 @@ class RelativeNavigationFilter:
         nu[1], nu[2] = _wrap(nu[1]), _wrap(nu[2])
         R = self.range_bearing_noise(geometry, float(h[0])) if R is None else np.asarray(R, dtype=float)
         self._update(nu, H, R)
+
+
+def _spd_solve(S: FloatArray, B: FloatArray) -> FloatArray:
+    """S^-1 B for a symmetric positive-definite S, by LAPACK's Cholesky (potrf/potrs): a few
+    microseconds on these sizes where numpy.linalg.solve's general path costs tens."""
+    c, info = dpotrf(S, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"innovation covariance not positive definite (potrf info {info})")
+    x, info = dpotrs(c, B, lower=1)
+    return x
 
 
 def _rk4(x: list[float], h: float, mu: float, k: float, px: float, py: float, pz: float,
@@ -521,7 +538,7 @@ class FilteredRelativeNavigation:
             r_t = r_I + dr_tc
             C_LI, omega_L = lvlh_frame(r_t, v_I, self.gravity.acceleration(r_t))
             rho, rhodot = C_LI @ -dr_tc, np.zeros(3)
-            v_t = v_I - C_LI.T @ np.cross(omega_L, rho)  # so that rhodot_L = 0
+            v_t = v_I - C_LI.T @ cross3(omega_L, rho)  # so that rhodot_L = 0
         self.filter = self.make_filter(rho, rhodot, r_t, v_t, item.t)
 
     def update(self, t: float, measurements: Mapping[str, list[Measurement]], r_I: FloatArray | None,

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..frames.quaternion import matrix_to_quat, quat_conjugate, quat_multiply, quat_normalize
+from ..frames.rotation import cross3
 from .ports import Measurement, Truth
 
 FloatArray = NDArray[np.float64]
@@ -679,9 +680,9 @@ class RelativeRangeBearing:
         if target is None:
             return None
         point_I = target.r_I + target.C_IB @ self._point_T
-        point_v_I = target.v_I + target.C_IB @ np.cross(target.omega_B, self._point_T)
+        point_v_I = target.v_I + target.C_IB @ cross3(target.omega_B, self._point_T)
         sensor_I = truth.r_I + truth.C_IB @ self._position_B
-        sensor_v_I = truth.v_I + truth.C_IB @ np.cross(truth.omega_B, self._position_B)
+        sensor_v_I = truth.v_I + truth.C_IB @ cross3(truth.omega_B, self._position_B)
         C_SI = self._C_BS.T @ truth.C_IB.T
         return C_SI @ (point_I - sensor_I), C_SI @ (point_v_I - sensor_v_I)
 
