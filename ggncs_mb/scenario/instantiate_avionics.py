@@ -294,10 +294,14 @@ def make_relative_navigation(gnc: GncSection, sensors: dict[str, Any], config: G
         gps_R = np.diag([max(s.position_noise_m, 1e-3) ** 2] * 3 + [max(s.velocity_noise_m_s, 1e-6) ** 2] * 3)
     if nav.range_bearing is not None:
         s = sensors[nav.range_bearing]
+        # the bearing is turned into L with the attitude estimate: its error (at most the star
+        # tracker's, the larger of its two axes) adds to the angle noise
+        tracker = sensors[nav.star_tracker]
+        attitude_sigma = max(tracker.noise_cross_boresight_arcsec, tracker.noise_about_boresight_arcsec) * ARCSEC
+        angle_sigma = max(math.hypot(math.radians(s.angle_noise_deg), attitude_sigma), 1e-6)
         geometry = RangeBearingGeometry(
             s.orientation.matrix(), np.asarray(s.position_G_m, dtype=float) - (np.zeros(3) if com_G is None else com_G),
-            s.range_rate,
-            max(s.range_noise_m, 1e-3), s.range_noise_fraction, max(math.radians(s.angle_noise_deg), 1e-6),
+            s.range_rate, max(s.range_noise_m, 1e-3), s.range_noise_fraction, angle_sigma,
             max(s.range_rate_noise_m_s, 1e-6))
     psd = settings.acceleration_psd
     if nav.accelerometer is not None:
