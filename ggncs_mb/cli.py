@@ -178,10 +178,13 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
     """Sensors, actuators and the GNC of one spacecraft, with their rates and error terms."""
     lines = []
     for sensor in vehicle.sensors:
-        errors = [name for name, value in sensor.model_dump(exclude={"type", "name", "rate_hz", "delay_s",
-                                                                     "orientation", "bias_correlation_time_s"}).items()
-                  if value not in (0.0, None, [0.0] * 3, [0.0] * 6)]
+        errors = [name for name, value in sensor.model_dump(exclude={
+            "type", "name", "rate_hz", "delay_s", "orientation", "bias_correlation_time_s", "target", "position_G_m",
+            "target_point_m", "field_of_view_deg", "min_range_m", "max_range_m", "range_rate"}).items()
+                  if value not in (0.0, None, [0.0] * 2, [0.0] * 3, [0.0] * 6)]
+        target = getattr(sensor, "target", None)
         lines.append(f"    sensor {sensor.name!r}: {sensor.type} at {sensor.rate_hz:g} Hz"
+                     + (f" on {target!r}" if target else "")
                      + (f", delay {sensor.delay_s:g} s" if sensor.delay_s else "")
                      + (f"; errors: {', '.join(errors)}" if errors else "; ideal"))
     for actuator in vehicle.actuators:
@@ -195,8 +198,10 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
         else:
             nav = gnc.navigation
             modes = ", ".join(f"{m.name} ({m.guidance})" for m in gnc.modes)
-            lines.append(f"    gnc at {gnc.rate_hz:g} Hz: attitude {nav.attitude}, orbit {nav.orbit}; modes {modes}; "
-                         f"{len(gnc.events)} events")
+            relative = (f", relative {gnc.relative_navigation} to {gnc.target!r}"
+                        if gnc.relative_navigation != "none" else "")
+            lines.append(f"    gnc at {gnc.rate_hz:g} Hz: attitude {nav.attitude}, orbit {nav.orbit}{relative}; "
+                         f"modes {modes}; {len(gnc.events)} events")
     return lines
 
 

@@ -17,6 +17,7 @@ of both spacecraft and the definition of L (z = -r/|r|, y = -h/|h|), its rate fr
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -118,3 +119,70 @@ def test_relative_filter_in_the_loop_with_range_bearing_and_j2():
     nees = [_nees(seed, {"model": "zonal", "degree": 2}, 300.0, sensor, tracker_arcsec=5.0) for seed in range(runs)]
     low, high = _bounds(runs)
     assert low < np.mean(nees) < high, (np.mean(nees), low, high)
+
+
+def test_ideal_relative_navigation_with_exact_sensors_is_the_truth():
+    """relative_navigation = "ideal" with an exact relative GPS and GPS under J2: the estimate is the
+    true relative state (made here from the recorded states) to round-off, at every output instant;
+    the run's own error channel agrees. Tolerances: 7e6 m positions carry 1e-9 m of round-off; the
+    rate takes L's J2 out-of-plane term, 1e-3 m/s at 1 km if it were missing."""
+    data = _scenario(0, {"model": "zonal", "degree": 2}, 60.0, {"type": "relative_gps", "name": "rgps",
+                                                                "rate_hz": 1.0, "target": "target"}, 0.0)
+    data["vehicles"]["chaser"]["sensors"][2].update(position_noise_m=0.0, velocity_noise_m_s=0.0)
+    data["simulation"]["output_step_s"] = 10.0
+    gnc = data["spacecraft"][1]["gnc"]
+    gnc["relative_navigation"] = "ideal"
+    gnc["navigation"]["relative_gps"] = "rgps"
+    built, rec = run_in_memory(scenario_from_dict(data))
+    field = built.gravity
+    for k in range(len(rec.t)):
+        truth = _true_relative(rec["chaser/position_I"][k], rec["chaser/velocity_I"][k], rec["target/position_I"][k],
+                               rec["target/velocity_I"][k], built.planet.gm, float(field.zonal_j[2]), field.radius,
+                               np.asarray(field.pole_I, dtype=float))
+        np.testing.assert_allclose(rec["chaser/gnc_relative_position_L"][k], truth[:3], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(rec["chaser/gnc_relative_velocity_L"][k], truth[3:], rtol=0, atol=1e-8)
+        np.testing.assert_allclose(rec["chaser/relative_navigation_error"][k], 0.0, atol=1e-6)
+    assert np.linalg.norm(truth[:3]) > 990.0
+
+
+def _expect_problem(data: dict, pattern: str) -> None:
+    import pytest
+
+    from ggncs_mb.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match=pattern):
+        scenario_from_dict(data)
+
+
+def test_relative_navigation_schema_names_the_field():
+    """Bad relative-navigation input is refused with the field it is about."""
+    lidar = {"type": "relative_range_bearing", "name": "lidar", "rate_hz": 1.0, "target": "target"}
+    base = _scenario(0, {"model": "point_mass"}, 10.0, lidar, 0.0)
+
+    data = copy.deepcopy(base)
+    del data["spacecraft"][1]["gnc"]["target"]
+    _expect_problem(data, "relative_navigation needs target")
+
+    data = copy.deepcopy(base)
+    data["spacecraft"][1]["gnc"]["target"] = "chaser"
+    _expect_problem(data, r"spacecraft\[1\]\.gnc\.target: expected another spacecraft")
+
+    data = copy.deepcopy(base)
+    data["spacecraft"][1]["gnc"]["navigation"]["orbit"] = "none"
+    _expect_problem(data, "relative_navigation needs orbit navigation")
+
+    data = copy.deepcopy(base)
+    data["spacecraft"][1]["gnc"]["navigation"]["relative_gps"] = "lidar"
+    del data["spacecraft"][1]["gnc"]["navigation"]["range_bearing"]
+    _expect_problem(data, r"gnc\.navigation\.relative_gps: sensor 'lidar' is a relative_range_bearing, not a "
+                          "relative_gps")
+
+    data = copy.deepcopy(base)
+    data["spacecraft"].append(dict(data["spacecraft"][0], name="other"))
+    data["vehicles"]["chaser"]["sensors"][3]["target"] = "other"
+    _expect_problem(data, r"gnc\.navigation\.range_bearing: sensor 'lidar' looks at 'other', not at the GNC's "
+                          "target 'target'")
+
+    data = copy.deepcopy(base)
+    data["spacecraft"][1]["gnc"]["relative_navigation"] = "ideal"
+    _expect_problem(data, "relative_navigation = 'ideal' needs navigation.relative_gps")
