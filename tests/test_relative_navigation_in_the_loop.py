@@ -31,7 +31,10 @@ ORBIT = {"type": "kepler", "semi_major_axis_km": 7000.0, "eccentricity": 0.001, 
          "raan_deg": 10.0, "arg_periapsis_deg": 20.0, "true_anomaly_deg": 30.0}
 
 
-def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float) -> dict:
+def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float,
+              psd: float | None = 0.0) -> dict:
+    """Target and chaser 1 km behind it on the same orbit; the chaser's relative filter with the
+    acceleration density ``psd`` (None: the default)."""
     sensors = [{"type": "star_tracker", "name": "st", "rate_hz": 1.0, "noise_cross_boresight_arcsec": tracker_arcsec,
                 "noise_about_boresight_arcsec": tracker_arcsec},
                {"type": "gyro", "name": "gyro", "rate_hz": 1.0},
@@ -46,7 +49,7 @@ def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict
                                      "output_step_s": duration_s, "seed": seed})
     key = "relative_gps" if relative_sensor["type"] == "relative_gps" else "range_bearing"
     navigation = {"star_tracker": "st", "gyro": "gyro", "gps": "gps", "orbit": "ideal", key: relative_sensor["name"],
-                  "relative_filter": {"acceleration_psd": 0.0}}
+                  "relative_filter": {} if psd is None else {"acceleration_psd": psd}}
     data["spacecraft"] = [
         {"name": "target", "vehicle": "target", "orbit": ORBIT},
         {"name": "chaser", "vehicle": "chaser", "orbit": behind,
@@ -70,9 +73,10 @@ def _true_relative(r_c, v_c, r_t, v_t, mu: float, j2: float, radius: float, pole
     return np.concatenate([rho, C @ (v_c - v_t) - np.cross(omega, rho)])
 
 
-def _nees(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float = 0.0) -> float:
+def _nees(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float = 0.0,
+          psd: float | None = 0.0) -> float:
     built, rec = run_in_memory(scenario_from_dict(_scenario(seed, gravity, duration_s, relative_sensor,
-                                                            tracker_arcsec)))
+                                                            tracker_arcsec, psd)))
     field = built.gravity
     j2 = float(getattr(field, "zonal_j", {}).get(2, 0.0))
     radius = float(getattr(field, "radius", 0.0))
@@ -186,3 +190,17 @@ def test_relative_navigation_schema_names_the_field():
     data = copy.deepcopy(base)
     data["spacecraft"][1]["gnc"]["relative_navigation"] = "ideal"
     _expect_problem(data, "relative_navigation = 'ideal' needs navigation.relative_gps")
+
+
+def test_relative_filter_default_noise_covers_the_differential_field_beyond_j2():
+    """GGM03S to degree and order 20 in the truth; the filter models J2 and leaves the rest to its
+    default acceleration density (1e-9 m^2/s^3: the differential field beyond J2 at 1 km, ~2e-6 m/s^2
+    correlated over minutes). 10 runs of 600 s with relative GPS (2 cm, 0.2 mm/s): neither over- nor
+    under-confident at 99 %. With no process noise the averaged NEES was ~95 (6 runs)."""
+    sensor = {"type": "relative_gps", "name": "rgps", "rate_hz": 1.0, "target": "target",
+              "position_noise_m": 0.02, "velocity_noise_m_s": 2e-4}
+    gravity = {"model": "spherical_harmonics", "degree": 20, "update_interval_s": 1.0}
+    runs = 10
+    nees = [_nees(seed, gravity, 600.0, sensor, psd=None) for seed in range(runs)]
+    low, high = _bounds(runs)
+    assert low < np.mean(nees) < high, (np.mean(nees), low, high)
