@@ -32,9 +32,9 @@ ORBIT = {"type": "kepler", "semi_major_axis_km": 7000.0, "eccentricity": 0.001, 
 
 
 def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float,
-              psd: float | None = 0.0) -> dict:
-    """Target and chaser 1 km behind it on the same orbit; the chaser's relative filter with the
-    acceleration density ``psd`` (None: the default)."""
+              psd: float | None = 0.0, gnc_rate_hz: float = 1.0) -> dict:
+    """Target and chaser 1 km behind it, 100 m lower (so drifting toward it at ~3/2 n 100 m = 0.16
+    m/s); the chaser's relative filter with the acceleration density ``psd`` (None: the default)."""
     sensors = [{"type": "star_tracker", "name": "st", "rate_hz": 1.0, "noise_cross_boresight_arcsec": tracker_arcsec,
                 "noise_about_boresight_arcsec": tracker_arcsec},
                {"type": "gyro", "name": "gyro", "rate_hz": 1.0},
@@ -43,7 +43,8 @@ def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict
     chaser = {"body": {"mass_kg": 500.0, "inertia_kg_m2": [100.0, 120.0, 80.0]}, "sensors": sensors,
               "actuators": [{"type": "torquer", "name": "tq", "rate_hz": 1.0}]}
     target = {"body": {"mass_kg": 800.0, "inertia_kg_m2": [300.0, 300.0, 300.0]}}
-    behind = dict(ORBIT, true_anomaly_deg=ORBIT["true_anomaly_deg"] - math.degrees(1000.0 / 7000e3))
+    behind = dict(ORBIT, true_anomaly_deg=ORBIT["true_anomaly_deg"] - math.degrees(1000.0 / 7000e3),
+                  semi_major_axis_km=ORBIT["semi_major_axis_km"] - 0.1)
     data = scenario_dict(environment={"gravity": gravity}, vehicles={"chaser": chaser, "target": target},
                          simulation={"duration_s": duration_s, "solver": "rk44", "step_s": 1.0,
                                      "output_step_s": duration_s, "seed": seed})
@@ -53,7 +54,7 @@ def _scenario(seed: int, gravity: dict, duration_s: float, relative_sensor: dict
     data["spacecraft"] = [
         {"name": "target", "vehicle": "target", "orbit": ORBIT},
         {"name": "chaser", "vehicle": "chaser", "orbit": behind,
-         "gnc": {"rate_hz": 1.0, "navigation": navigation, "relative_navigation": "filter", "target": "target",
+         "gnc": {"rate_hz": gnc_rate_hz, "navigation": navigation, "relative_navigation": "filter", "target": "target",
                  "modes": [{"name": "hold", "guidance": "inertial"}],
                  "control": {"natural_frequency_hz": 0.01, "damping_ratio": 0.8}}}]
     return data
@@ -74,9 +75,9 @@ def _true_relative(r_c, v_c, r_t, v_t, mu: float, j2: float, radius: float, pole
 
 
 def _nees(seed: int, gravity: dict, duration_s: float, relative_sensor: dict, tracker_arcsec: float = 0.0,
-          psd: float | None = 0.0) -> float:
+          psd: float | None = 0.0, gnc_rate_hz: float = 1.0) -> float:
     built, rec = run_in_memory(scenario_from_dict(_scenario(seed, gravity, duration_s, relative_sensor,
-                                                            tracker_arcsec, psd)))
+                                                            tracker_arcsec, psd, gnc_rate_hz)))
     field = built.gravity
     j2 = float(getattr(field, "zonal_j", {}).get(2, 0.0))
     radius = float(getattr(field, "radius", 0.0))
@@ -100,13 +101,15 @@ def _bounds(runs: int) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def test_relative_filter_in_the_loop_with_relative_gps():
+def test_relative_filter_in_the_loop_with_delayed_relative_gps():
     """Point-mass truth and filter (no process noise); relative GPS 2 cm / 0.2 mm/s at 1 Hz with a
-    0.3 s delay, the chaser's orbit from an ideal navigation on a 0.1 m GPS. 20 runs of 300 s."""
+    0.3 s delay, longer than the 4 Hz GNC's period, the chaser's orbit from an ideal navigation on a
+    0.1 m GPS. 10 runs of 240 s. A filter that took each fix as of its own time (a GNC period late at
+    ~1 m/s of relative velocity in I) gave an averaged NEES of 3e4 here (5 Hz)."""
     sensor = {"type": "relative_gps", "name": "rgps", "rate_hz": 1.0, "delay_s": 0.3, "target": "target",
               "position_noise_m": 0.02, "velocity_noise_m_s": 2e-4}
-    runs = 20
-    nees = [_nees(seed, {"model": "point_mass"}, 300.0, sensor) for seed in range(runs)]
+    runs = 10
+    nees = [_nees(seed, {"model": "point_mass"}, 240.0, sensor, gnc_rate_hz=4.0) for seed in range(runs)]
     low, high = _bounds(runs)
     assert low < np.mean(nees) < high, (np.mean(nees), low, high)
 

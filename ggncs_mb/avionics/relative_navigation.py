@@ -29,6 +29,7 @@ biases in the filter (not estimated), the Earth's occultation of the line of sig
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -503,11 +504,32 @@ def _rk4(x: list[float], h: float, mu: float, k: float, px: float, py: float, pz
 # ---------------------------------------------------------------------------------------------------
 
 
+def propagate_orbit(r_I: ArrayLike, v_I: ArrayLike, dt: float, gravity: GravityModel,
+                    specific_force_I: ArrayLike | None = None, max_step: float = 10.0) -> tuple[FloatArray, FloatArray]:
+    """An orbit (m, m/s, I) carried over ``dt`` s (either sign) under ``gravity`` and a held specific
+    force (m/s^2, I), by RK4 steps of at most ``max_step``."""
+    x = [*(float(c) for c in r_I), *(float(c) for c in v_I)]
+    if dt != 0.0:
+        f = (0.0, 0.0, 0.0) if specific_force_I is None else tuple(float(c) for c in specific_force_I)
+        n = max(1, math.ceil(abs(dt) / max_step - 1e-9))
+        for _ in range(n):
+            x = _rk4(x, dt / n, gravity.mu, gravity.k, *gravity.pole_I, f)
+    return np.array(x[:3]), np.array(x[3:])
+
+
 @dataclass
 class FilteredRelativeNavigation:
     """The EKF fed with every relative-GPS fix and range/bearing sample, in time order, propagated
-    in between with the chaser's specific force; the target's orbit re-anchored each step to the
-    chaser's orbit estimate minus the relative estimate.
+    in between with the chaser's specific force.
+
+    Delayed measurements: the filter itself is kept ``latency_s`` (the largest delay of its
+    sensors) behind the GNC's time, so that a measurement, sampled at most that long before it
+    reaches the GNC, always finds the filter at or before its sampling instant; the estimate at
+    the GNC's time is a prediction of a copy. The held specific force over the last ``latency_s``
+    is the newest one (its history is not kept).
+
+    The target's orbit: re-anchored each step to the chaser's orbit estimate (carried to the
+    filter's time under gravity and the held specific force) minus the relative estimate.
 
     ``make_filter(rho_L, rhodot_L, r_target_I, v_target_I, t)`` builds the EKF at the first
     measurement: from a relative-GPS fix (position and velocity), or from a range/bearing (position;
@@ -522,11 +544,13 @@ class FilteredRelativeNavigation:
     geometry: RangeBearingGeometry | None = None
     gps_R: FloatArray | None = None
     stale_after_s: float = 60.0
+    latency_s: float = 0.0
     filter: RelativeNavigationFilter | None = None
     last_fused: float | None = None
     state: RelativeNavigationState | None = None
 
     def _start(self, item: Measurement, kind: int, r_I: FloatArray, v_I: FloatArray, C_IB: FloatArray) -> None:
+        """The filter at the first measurement's instant; ``r_I``, ``v_I``: the chaser there."""
         if kind == 0:
             r_t, v_t = r_I + item.value[:3], v_I + item.value[3:6]
             rho, rhodot, _, _ = relative_state_L(r_I, v_I, r_t, v_t, self.gravity)
@@ -547,33 +571,43 @@ class FilteredRelativeNavigation:
                ) -> RelativeNavigationState | None:
         """The estimate at ``t``. ``r_I``, ``v_I``: the chaser's orbit estimate at t (needed to start
         and to re-anchor the target's orbit); ``C_IB``, ``omega_B``: its attitude and rate estimates
-        (for range/bearing); ``specific_force_I``: the chaser's specific force (m/s^2, I) held."""
+        (for range/bearing; those of ``t`` are used for a sample up to ``latency_s`` older);
+        ``specific_force_I``: the chaser's specific force (m/s^2, I), held."""
         events = []
         if self.relative_gps is not None:
             events += [(m.t, 0, m) for m in measurements.get(self.relative_gps, []) if m.valid]
         if self.range_bearing is not None:
             events += [(m.t, 1, m) for m in measurements.get(self.range_bearing, []) if m.valid]
+        have_orbit = r_I is not None and v_I is not None
         for time, kind, item in sorted(events, key=lambda e: (e[0], e[1])):
             if self.filter is None:
-                if r_I is None or v_I is None or (kind == 1 and C_IB is None):
+                if not have_orbit or (kind == 1 and C_IB is None):
                     continue
-                self._start(item, kind, np.asarray(r_I), np.asarray(v_I), C_IB)
+                self._start(item, kind, *propagate_orbit(r_I, v_I, time - t, self.gravity, specific_force_I), C_IB)
                 self.last_fused = time
                 continue
             if time > self.filter.t:
                 self.filter.propagate(time, specific_force_I)
+            # a sample older than the filter (a delay beyond latency_s) is taken as of the filter's time
             if kind == 0:
                 self.filter.update_relative_gps(item.value[:6], self.gps_R)
             elif C_IB is not None:
                 self.filter.update_range_bearing(item.value, self.geometry, C_IB, omega_B)
             self.last_fused = time
-        if self.filter is None:
+        f = self.filter
+        if f is None:
             return None
-        if t > self.filter.t:
-            self.filter.propagate(t, specific_force_I)
-        if r_I is not None and v_I is not None:  # the target's orbit: the chaser's estimate minus ours
-            C_LI, omega_L = self.filter.frame()
-            d = lvlh_transform_inverse(C_LI, omega_L) @ np.concatenate([self.filter.rho_L, self.filter.rhodot_L])
-            self.filter.rebase(np.asarray(r_I) - d[:3], np.asarray(v_I) - d[3:])
-        self.state = self.filter.state(self.last_fused is not None and t - self.last_fused <= self.stale_after_s)
+        keep = max(f.t, t - self.latency_s)
+        if keep > f.t:
+            f.propagate(keep, specific_force_I)
+        if have_orbit:  # the target's orbit: the chaser's estimate minus ours, at the filter's time
+            r_c, v_c = propagate_orbit(r_I, v_I, f.t - t, self.gravity, specific_force_I)
+            C_LI, omega_L = f.frame()
+            d = lvlh_transform_inverse(C_LI, omega_L) @ np.concatenate([f.rho_L, f.rhodot_L])
+            f.rebase(r_c - d[:3], v_c - d[3:])
+        out = f
+        if t > f.t:  # the prediction to now, of a copy (the filter's methods replace, never mutate, arrays)
+            out = copy.copy(f)
+            out.propagate(t, specific_force_I)
+        self.state = out.state(self.last_fused is not None and t - self.last_fused <= self.stale_after_s)
         return self.state

@@ -313,8 +313,9 @@ def make_relative_navigation(gnc: GncSection, sensors: dict[str, Any], config: G
                                         sigma_velocity=settings.initial_velocity_sigma_m_s, acceleration_psd=psd,
                                         t0=t)
 
+    latency = max(sensors[name].delay_s for name in (nav.relative_gps, nav.range_bearing) if name is not None)
     return FilteredRelativeNavigation(gnc.target, model, make, nav.relative_gps, nav.range_bearing, geometry, gps_R,
-                                      settings.stale_after_s)
+                                      settings.stale_after_s, latency)
 
 
 def _attitude_filter_factory(nav: Any, gyro: Any, tracker: Any) -> Any:
