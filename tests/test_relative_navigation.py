@@ -231,3 +231,34 @@ def test_standalone_filter_nees_against_two_integrated_orbits(standalone_truth, 
     nees = [_standalone_run(seed, standalone_truth, use_gps, use_rb, range_rate) for seed in range(runs)]
     low, high = _nees_bounds(runs)
     assert low < np.mean(nees) < high, (np.mean(nees), low, high)
+
+
+def test_the_estimate_turns_invalid_when_the_sensor_is_silent():
+    """FilteredRelativeNavigation: valid while a fix was fused within stale_after_s, invalid after
+    (the filter coasts on its dynamics), valid again at the next fix."""
+    from ggncs_mb.avionics.ports import Measurement
+    from ggncs_mb.avionics.relative_navigation import FilteredRelativeNavigation
+
+    r_t, v_t = _target_orbit()
+    r_c, v_c = r_t + _lvlh(r_t, v_t).T @ np.array([-1000.0, 0.0, 0.0]), v_t.copy()
+    gravity = GravityModel(MU)
+
+    def make(rho, rhodot, rt, vt, t):
+        return RelativeNavigationFilter(rho, rhodot, rt, vt, gravity=gravity, t0=t)
+
+    nav = FilteredRelativeNavigation("tgt", gravity, make, relative_gps="rgps", gps_R=np.eye(6) * 1e-4,
+                                     stale_after_s=30.0)
+    fix = Measurement(0.0, np.concatenate([r_t - r_c, v_t - v_c]))
+    assert nav.update(0.0, {"rgps": [fix]}, r_c, v_c).valid
+    assert nav.update(30.0, {}, *_two_body(r_c, v_c, 30.0)).valid
+    assert not nav.update(31.0, {}, *_two_body(r_c, v_c, 31.0)).valid
+    r1, v1 = _two_body(r_c, v_c, 32.0)
+    rt1, vt1 = _two_body(r_t, v_t, 32.0)
+    state = nav.update(32.0, {"rgps": [Measurement(32.0, np.concatenate([rt1 - r1, vt1 - v1]))]}, r1, v1)
+    assert state.valid and state.t == 32.0
+
+
+def _two_body(r, v, t):
+    sol = solve_ivp(lambda _t, x: np.concatenate([x[3:], _accel(x[:3])]), (0.0, t), np.concatenate([r, v]),
+                    method="DOP853", rtol=1e-12, atol=1e-6)
+    return sol.y[:3, -1], sol.y[3:, -1]
