@@ -63,6 +63,7 @@ class AvionicsLoop:
     latest: dict[str, Measurement] = field(default_factory=dict)
     outputs: dict[str, ActuatorOutput] = field(default_factory=dict)
     gnc_truth: Truth | None = None  # the truth at the GNC's latest cycle (for knowledge-error outputs)
+    _targeted: list[tuple[float, str]] | None = field(default=None, repr=False)
 
     def actuator_interval(self, actuator: Any) -> float:
         return getattr(actuator, "update_interval", actuator.period_s)
@@ -98,12 +99,15 @@ class AvionicsLoop:
         """The spacecraft whose true state the blocks due at t read: the targets of the relative
         sensors sampling now and, at a GNC cycle, the GNC's relative-navigation target (kept with
         :attr:`gnc_truth` to compare the estimate with)."""
-        names = [item.sensor.target for item in self.sensors
-                 if getattr(item.sensor, "target", None) is not None and is_instant(t, item.period_s)]
-        target = getattr(self.gnc, "relative_target", None)
-        if target is not None and is_instant(t, self.gnc_period_s):
-            names.append(target)
-        return sorted(set(names))
+        if self._targeted is None:  # (period, target) of each block that looks at another spacecraft
+            self._targeted = [(item.period_s, item.sensor.target) for item in self.sensors
+                              if getattr(item.sensor, "target", None) is not None]
+            target = getattr(self.gnc, "relative_target", None)
+            if target is not None:
+                self._targeted.append((self.gnc_period_s, target))
+        if not self._targeted:
+            return []
+        return sorted({name for period, name in self._targeted if is_instant(t, period)})
 
     @property
     def wheel_assemblies(self) -> list[ReactionWheelAssembly]:
