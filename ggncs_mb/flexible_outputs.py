@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from .bodies.held_loads import held_loads_power
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
-from .jointed_outputs import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
+from .outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
+from .outputs.channels import ChannelSpec
 from .post import flexible_energy as fe
-from .results import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 _ovt = exu.OutputVariableType

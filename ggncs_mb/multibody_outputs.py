@@ -22,8 +22,8 @@ from .bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK
 from .bodies.tree_kinematics import link_frames, point_states
 from .environment.perturbations import BodyState
 from .frames.rotation import cross
-from .jointed_outputs import SYSTEM_CHANNELS
-from .results import ChannelSpec
+from .outputs.appendages import SYSTEM_CHANNELS
+from .outputs.channels import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 

@@ -29,22 +29,13 @@ import h5py
 import numpy as np
 from numpy.typing import NDArray
 
+from .outputs.channels import ChannelSpec
+
 if TYPE_CHECKING:
     from .scenario.schema import Scenario
 
 FORMAT_NAME = "ggncs-mb results"
 FORMAT_VERSION = 1
-
-
-@dataclass(frozen=True)
-class ChannelSpec:
-    """What one output channel is: its name, width, unit and frame."""
-
-    name: str
-    width: int
-    unit: str
-    frame: str
-    description: str
 
 
 @dataclass(frozen=True)

@@ -39,25 +39,18 @@ from numpy.typing import NDArray
 from tqdm import tqdm
 
 from .assembly import BuiltSpacecraft, BuiltSystem, appendage_own_inertia_B
-from .avionics_outputs import avionics_channels, avionics_sample, make_truth
 from .bodies.held_loads import acts_on_mass
 from .bodies.rigid import node_state_I, set_rigid_body_mass
 from .environment.perturbations import BodyState, EnvironmentContext
-from .environment.probe import CHANNELS as ENVIRONMENT_CHANNELS
-from .environment.probe import GeodeticOutputs
 from .flexible_outputs import NodeBuildOutputs
-from .frames.quaternion import matrix_to_quat
 from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
 from .multibody_outputs import TreeOutputs
-from .results import ChannelSpec, MemoryRecorder, ResultsWriter
+from .outputs.avionics import avionics_channels, avionics_sample, make_truth
+from .outputs.channels import ChannelSpec
+from .outputs.environment import GeodeticOutputs, environment_channels
+from .outputs.state import STATE_CHANNELS, held_load_channels, state_sample
+from .results import MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
-
-STATE_CHANNELS: tuple[ChannelSpec, ...] = (
-    ChannelSpec("position_I", 3, "m", "I", "position of the centre of mass"),
-    ChannelSpec("velocity_I", 3, "m/s", "I", "velocity of the centre of mass"),
-    ChannelSpec("q_IB", 4, "-", "B relative to I", "attitude quaternion, scalar first (C_IB = C(q_IB))"),
-    ChannelSpec("omega_B", 3, "rad/s", "B", "angular velocity of B relative to I"),
-)
 
 OUTPUT_BATCH = 256  # output samples derived at once (and the most an interrupted run holds unwritten)
 
@@ -227,15 +220,10 @@ class Simulation:
 
     def channels(self) -> dict[str, list[ChannelSpec]]:
         """State, environment and held-load channels of every spacecraft."""
-        env_names = self.built.probe.channel_names() if self.built.probe is not None else []
+        environment = environment_channels(self.built.probe)
         out = {}
         for sc in self.built.spacecraft:
-            specs = list(STATE_CHANNELS)
-            specs += [ChannelSpec(name, *ENVIRONMENT_CHANNELS[name]) for name in env_names]
-            for load in sc.held_loads:
-                name = load.perturbation.name
-                specs.append(ChannelSpec(f"force_{name}_I", 3, "N", "I", f"{name} force, held between updates"))
-                specs.append(ChannelSpec(f"torque_{name}_B", 3, "N m", "B", f"{name} torque, held between updates"))
+            specs = [*STATE_CHANNELS, *environment, *held_load_channels(sc.held_loads)]
             if sc.jointed:
                 specs += jointed_channels(sc)
             if sc.gyrostat is not None:
@@ -342,16 +330,10 @@ class Simulation:
         probe = self.built.probe
         for sc in self.built.spacecraft:
             state = states[sc.name] = self.body_state(sc)
-            out[(sc.name, "position_I")] = state.r_I
-            out[(sc.name, "velocity_I")] = state.v_I
-            out[(sc.name, "q_IB")] = matrix_to_quat(state.C_IB)
-            out[(sc.name, "omega_B")] = state.omega_B
+            own = state_sample(state, sc.held_loads)
             if probe is not None and ctx is not None:
-                for name, value in probe.evaluate(ctx, state).items():
-                    out[(sc.name, name)] = value
-            for load in sc.held_loads:
-                out[(sc.name, f"force_{load.perturbation.name}_I")] = load.force_I
-                out[(sc.name, f"torque_{load.perturbation.name}_B")] = load.torque_B
+                own.update(probe.evaluate(ctx, state))
+            out.update({(sc.name, key): value for key, value in own.items()})
             if sc.jointed:
                 out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
             if sc.gyrostat is not None:

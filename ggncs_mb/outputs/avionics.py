@@ -10,12 +10,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .avionics.ports import Truth
-from .avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
-from .environment.perturbations import BodyState, EnvironmentContext
-from .environment.radiation import eclipse_factor
-from .frames.quaternion import matrix_to_quat, quat_error_angle
-from .results import ChannelSpec
+from ..avionics.ports import Truth
+from ..avionics.sensors import Accelerometer, GpsReceiver, Gyro, Magnetometer, StarTracker, SunSensor
+from ..environment.perturbations import BodyState, EnvironmentContext
+from ..environment.radiation import eclipse_factor
+from ..frames.quaternion import matrix_to_quat, quat_error_angle
+from .channels import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 
