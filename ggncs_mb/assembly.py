@@ -345,8 +345,8 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
     """Mass (kg) and inertia about the system's centre of mass (kg m^2, B) of the spacecraft as
     built: what its flight software is told (undeformed appendages, joints at their initial angles)."""
     from .environment.perturbations import BodyState
+    from .flexible import energy as fe
     from .multibody_outputs import TreeOutputs
-    from .post import flexible_energy as fe
 
     if sc.tree is not None or sc.jointed:
         from .jointed_outputs import jointed_sample
@@ -372,7 +372,7 @@ def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[f
 def appendage_own_inertia_B(sc: BuiltSpacecraft) -> np.ndarray:
     """Sum of the inertias (kg m^2, B) of the appendages on the central body's node, each about its
     own centre of mass (a flexible one undeformed)."""
-    from .post import flexible_energy as fe
+    from .flexible import energy as fe
 
     total = sum((app.inertia_cm_B for app in sc.rigid_appendages), np.zeros((3, 3)))
     for app in sc.flexible_appendages:

@@ -4,7 +4,7 @@ energies, powers, mass properties, modal coordinates and grid motion.
 At each output instant the run captures only what exudyn holds (the central body's velocity and
 rate in B, each flexible appendage's modal coordinates and rates) and the few scalars that depend on
 Python-side state then (the power of the held loads, the wheels' spin energy). The channels are
-derived from a batch of captures at once (:mod:`ggncs_mb.post.flexible_energy`), where a numpy
+derived from a batch of captures at once (:mod:`ggncs_mb.flexible.energy`), where a numpy
 call costs the same for one instant as for hundreds: per sample this measured 280 us one at a time
 on the seed's flexible example (273 grids per wing) against some 20 us in batches.
 """
@@ -17,10 +17,10 @@ from numpy.typing import NDArray
 
 from .bodies.held_loads import held_loads_power
 from .environment.perturbations import BodyState
+from .flexible import energy as fe
 from .frames.rotation import cross
 from .outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
 from .outputs.channels import ChannelSpec
-from .post import flexible_energy as fe
 
 FloatArray = NDArray[np.float64]
 _ovt = exu.OutputVariableType

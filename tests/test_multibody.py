@@ -572,11 +572,11 @@ def test_a_rotated_mode_set_keeps_its_modes():
 
 def test_modal_invariants_reproduce_the_sums_over_the_grids():
     """The energy and mass-property channels expand the sums over the grids in the modal
-    coordinates once (ggncs_mb.post.flexible_energy.ModalInvariants). The definitions are the
+    coordinates once (ggncs_mb.flexible.energy.ModalInvariants). The definitions are the
     sums themselves: 1/2 sum m |v + w x (x + u) + u'|^2 and sum m (|d|^2 I - d d^T) about the
     centre of mass, evaluated here directly on random grids, modes and states. Tolerance: the
     same quantities in double precision, summed in another order (1e-12 relative)."""
-    from ggncs_mb.post import flexible_energy as fe
+    from ggncs_mb.flexible import energy as fe
 
     rng = np.random.default_rng(7)
     n_grids, n_modes, count = 40, 5, 6

@@ -1,6 +1,6 @@
 """A flexible appendage with ``mode_count = 1``: exudyn gives a one-coordinate node's coordinates as
 a float, not an array, and the outputs (energies, momentum, grid outputs) crashed on it: in
-ggncs_mb/post/flexible_energy.kinetic_energy_parts (node build, a matmul of shape (K,) with (1, 3))
+ggncs_mb/flexible/energy.kinetic_energy_parts (node build, a matmul of shape (K,) with (1, 3))
 and in ggncs_mb/jointed_outputs.py (joints build, an einsum). Both now read modal nodes through
 ``jointed_outputs.modal_coordinates``.
 

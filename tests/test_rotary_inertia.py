@@ -24,9 +24,9 @@ import pytest
 
 from ggncs_mb.bodies.appendages import add_flexible_appendage, field_force_weights
 from ggncs_mb.flexible import point_masses as pm_module
+from ggncs_mb.flexible.energy import ModalInvariants
 from ggncs_mb.flexible.modeset import ModeSet
 from ggncs_mb.flexible.point_masses import point_masses
-from ggncs_mb.post.flexible_energy import ModalInvariants
 from ggncs_mb.scenario import load_scenario
 from tests.helpers import run_in_memory
 
