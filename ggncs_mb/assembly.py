@@ -9,6 +9,7 @@ the rest join it in later blocks) attracted by the planet's gravity at every sol
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,28 +18,20 @@ import numpy as np
 from exudyn.utilities import MarkerBodyPosition
 
 from .avionics.loop import AvionicsLoop
-from .bodies.appendages import (
-    FlexibleAppendageItems,
-    RigidAppendageItems,
-    add_flexible_appendage,
-    add_rigid_appendage,
-    joint_rotation,
-    mass_centre_marker,
-)
 from .bodies.applied_loads import StepTorque
-from .bodies.central_gravity import CentralGravityItems, add_central_gravity, add_point_mass_gravity
-from .bodies.gyrostat_wheels import GyrostatWheels, add_gyrostat_wheels, wheel_rigid_parts
-from .bodies.held_loads import HeldLoad, add_actuator_load, add_held_load, add_held_load_on_tree
-from .bodies.joint_control import JointControl
-from .bodies.jointed import JointedAppendage, JointedDrives, add_jointed_appendage, gravity_marker
-from .bodies.kinematic_tree import TreeSpacecraft, add_tree_spacecraft
-from .bodies.rigid import RigidBodyItems, add_rigid_body, lie_group_frame_C_IE, node_state_I, rigid_body_node_type
+from .bodies.held_loads import HeldLoad
+from .bodies.rigid import lie_group_frame_C_IE, rigid_body_node_type
+from .builds import build_class, choose_build
+from .builds.base import BuildContext, SpacecraftBuild
 from .environment.gravity import PointMassGravity, ZonalGravity
+from .environment.perturbations import BodyState
 from .environment.planets import Planet
 from .environment.probe import EnvironmentProbe
 from .frames.planet_rotation import PlanetRotation
 from .frames.quaternion import quat_to_matrix
 from .frames.time import Epoch
+from .links.base import BuiltLink, LinkSpec, add_links
+from .outputs.channels import SystemGroup
 from .scenario.instantiate import (
     make_atmosphere,
     make_ephemeris_for,
@@ -55,51 +48,57 @@ from .scenario.schema import Scenario
 
 @dataclass
 class BuiltSpacecraft:
+    """One spacecraft in the system: its build (what exudyn holds, :mod:`ggncs_mb.builds`), the held
+    loads on it and its avionics. Everything build-specific is asked of ``build``."""
+
     name: str
-    mass: float
-    inertia_B: np.ndarray
-    body: RigidBodyItems | None  # None when built as a kinematic tree
+    build: SpacecraftBuild
     held_loads: list[HeldLoad] = field(default_factory=list)
-    rigid_appendages: list[RigidAppendageItems] = field(default_factory=list)
-    flexible_appendages: list[FlexibleAppendageItems] = field(default_factory=list)
-    com_G: np.ndarray = field(default_factory=lambda: np.zeros(3))  # the central body's centre of mass in G
-    tree: TreeSpacecraft | None = None
-    joint_control: JointControl | None = None
-    gravity: CentralGravityItems | None = None
     avionics: AvionicsLoop | None = None
     actuator_load: HeldLoad | None = None  # the avionics' force and torque, held between their updates
-    propellant: PropellantTank | None = None
-    jointed: list[JointedAppendage] = field(default_factory=list)  # appendages on moving joints (joints build)
-    gyrostat: GyrostatWheels | None = None  # wheels beside flexible appendages (node and joints builds)
-    origin_I: np.ndarray = field(default_factory=lambda: np.zeros(3))  # see :func:`exudyn_origin_I`
-    C_IE: np.ndarray = field(default_factory=lambda: np.eye(3))  # see :func:`exudyn_frame_C_IE`
+    build_reason: str = ""  # why it got its build (:func:`ggncs_mb.builds.choose_build`)
+
+    @property
+    def mass(self) -> float:
+        """The central body's mass (kg; a burn changes it)."""
+        return self.build.mass
+
+    @property
+    def inertia_B(self) -> np.ndarray:
+        """The central body's inertia about its centre of mass (kg m^2, B)."""
+        return self.build.inertia_B
+
+    @property
+    def com_G(self) -> np.ndarray:
+        """The central body's centre of mass in G (m)."""
+        return self.build.com_G
 
     @property
     def total_mass(self) -> float:
-        if self.tree is not None:
-            return self.tree.total_mass
-        return self.mass + sum(a.mass for a in self.rigid_appendages) + sum(
-            a.modeset.total_mass for a in self.flexible_appendages) + sum(a.mass for a in self.jointed)
+        return self.build.total_mass
 
+    @property
+    def origin_I(self) -> np.ndarray:
+        """Where exudyn's origin is in I (:func:`exudyn_origin_I`)."""
+        return self.build.origin_I
 
-@dataclass
-class PropellantTank:
-    """The thrusters' propellant in the central body: a uniform sphere of ``radius`` at its centre of
-    mass (slosh and the centre-of-mass shift left out). ``dry_mass``, ``dry_inertia_B``: the central
-    body without it."""
+    @property
+    def C_IE(self) -> np.ndarray:
+        """How exudyn's frame is turned from I (:func:`exudyn_frame_C_IE`)."""
+        return self.build.C_IE
 
-    dry_mass: float
-    dry_inertia_B: np.ndarray
-    radius: float
+    def loads(self) -> list[HeldLoad]:
+        """The held loads and the actuators' load."""
+        return self.held_loads + ([self.actuator_load] if self.actuator_load is not None else [])
 
-    def mass_properties(self, propellant: float) -> tuple[float, np.ndarray]:
-        return (self.dry_mass + propellant,
-                self.dry_inertia_B + propellant * 0.4 * self.radius**2 * np.eye(3))
+    def state(self, mbs: exu.MainSystem) -> BodyState:
+        """The central body's true state in I now (mass: the whole spacecraft's)."""
+        return self.build.body_state(mbs)
 
 
 @dataclass
 class BuiltSystem:
-    """The exudyn system of a scenario and the pure blocks it was made of."""
+    """The exudyn system of a scenario and the pure blocks it was made of: spacecraft plus links."""
 
     scenario: Scenario
     system_container: exu.SystemContainer
@@ -112,55 +111,20 @@ class BuiltSystem:
     ephemeris: Any = None
     probe: EnvironmentProbe | None = None
     keep_alive: list[Any] = field(default_factory=list)
+    links: list[BuiltLink] = field(default_factory=list)
+    system_outputs: list[SystemGroup] = field(default_factory=list)  # channels made from several spacecraft
+
+    def spacecraft_named(self, name: str) -> BuiltSpacecraft:
+        for sc in self.spacecraft:
+            if sc.name == name:
+                return sc
+        raise KeyError(f"no spacecraft {name!r} (spacecraft: {', '.join(sc.name for sc in self.spacecraft)})")
 
 
-def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, node_type: exu.NodeType,
-                   base_dir) -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
-    """The appendages of a vehicle on the central body's node (fixed and locked joints)."""
-    from .scenario.instantiate import load_appendage_modes
-
-    rigid, flexible = [], []
-    for appendage in vehicle.appendages:
-        joint = appendage.joint
-        if joint.moves:
-            continue
-        C_BA = joint_rotation(joint.orientation.matrix(), np.radians(joint.angle_deg))
-        r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G  # node frame: origin at the centre of mass
-        if appendage.type == "rigid":
-            rigid.append(add_rigid_appendage(mbs, hub.node, appendage.name, appendage.mass_kg,
-                                             appendage.inertia_J, appendage.center_of_mass_J_m, r_BJ, C_BA))
-        else:
-            modeset = load_appendage_modes(appendage, base_dir)
-            flexible.append(add_flexible_appendage(mbs, hub.node, appendage.name, modeset, r_BJ, C_BA, node_type,
-                                                   tuple(appendage.output_grids)))
-    return rigid, flexible
-
-
-def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, hub_state: tuple,
-                           base_dir) -> list[JointedAppendage]:
-    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
-    from .scenario.instantiate import load_appendage_modes
-
-    out = []
-    for appendage in vehicle.appendages:
-        joint = appendage.joint
-        if not joint.moves:
-            continue
-        r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
-        if appendage.type == "rigid":
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
-                                             mass=appendage.mass_kg, inertia_A=appendage.inertia_J,
-                                             com_A=appendage.center_of_mass_J_m))
-        else:
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
-                                             modeset=load_appendage_modes(appendage, base_dir),
-                                             output_grids=tuple(appendage.output_grids)))
-    return out
-
-
-def build(scenario: Scenario) -> BuiltSystem:
+def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
     """Create and assemble the exudyn system of ``scenario`` (relative file names are taken from
-    the folder of the scenario file it was loaded from)."""
+    the folder of the scenario file it was loaded from): its spacecraft, each as the build
+    :func:`ggncs_mb.builds.choose_build` gives it, and the ``links`` between their ports."""
     system_container = exu.SystemContainer()
     mbs = system_container.AddSystem()
     epoch = make_epoch(scenario)
@@ -185,72 +149,25 @@ def build(scenario: Scenario) -> BuiltSystem:
     gravity_E = gravity  # the central gravity exudyn computes, in E
     if isinstance(gravity, ZonalGravity):
         gravity_E = dataclasses.replace(gravity, pole_I=tuple(C_EI @ np.asarray(gravity.pole_I)))
+    ctx = BuildContext(mbs, scenario, planet_ground, planet_marker, gravity_E, node_type, origin_I, C_IE)
 
     built_spacecraft = []
-    keep_alive: list[Any] = []
     for instance in scenario.spacecraft:
         vehicle = scenario.vehicle_of(instance)
         r_I, v_I = instance.orbit.state_si(planet.gm)
-        r_exudyn, v_exudyn = C_EI @ (r_I - origin_I), C_EI @ v_I
         hub_mass, hub_inertia, hub_com_G = vehicle.body.mass_properties(base_dir)
         loads = make_perturbations(scenario, vehicle.body, base_dir, shared)
         loads += [StepTorque(np.asarray(load.torque_G_N_m, dtype=float), load.start_s, load.end_s)
                   for load in instance.loads if load.type == "step_torque"]
         q_IB, omega_B = instance.attitude.initial_state(r_I, v_I)
-        C_IB = quat_to_matrix(q_IB)
-        if vehicle.is_tree:
-            assert np.array_equal(C_IE, np.eye(3))  # exudyn_frame_C_IE: E is not turned with a tree
-            tree = add_tree_spacecraft(mbs, vehicle, hub_mass, hub_inertia, hub_com_G, r_exudyn, v_I, C_IB,
-                                       omega_B, instance.name)
-            gravity_items = None
-            if gravity is not None:
-                gravity_items = add_central_gravity(mbs, planet_marker, tree.com_marker, tree.total_mass, gravity_E)
-                keep_alive += gravity_items.keep_alive
-            held = [add_held_load_on_tree(mbs, tree.com_body, p) for p in loads]
-            control = JointControl.from_scenario(tree, instance, scenario.simulation)
-            actuator_load = add_actuator_load(mbs, tree.com_body, None) if _has_avionics(vehicle, instance) else None
-            tree.origin_I = origin_I
-            built_spacecraft.append(BuiltSpacecraft(instance.name, tree.hub_mass, tree.hub_inertia_B, None, held,
-                                                    com_G=hub_com_G, tree=tree, joint_control=control,
-                                                    gravity=gravity_items, actuator_load=actuator_load,
-                                                    origin_I=origin_I))
-            continue
-        tank = None
-        propellant = sum(a.propellant_kg for a in vehicle.actuators if a.type == "thrusters")
-        if propellant > 0.0:
-            radius = max(a.tank_radius_m for a in vehicle.actuators if a.type == "thrusters")
-            tank = PropellantTank(hub_mass, hub_inertia, radius)
-            hub_mass, hub_inertia = tank.mass_properties(propellant)
-        body = add_rigid_body(
-            mbs, hub_mass, hub_inertia, r_exudyn, v_exudyn, C_EI @ C_IB, omega_B, node_type,
-            name=instance.name)
-        rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
-        jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_exudyn, v_exudyn, C_EI @ C_IB, omega_B),
-                                         base_dir)
-        gyrostat = None
-        if vehicle.wheels:
-            rigid += [add_rigid_appendage(mbs, body.node, name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
-                      for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, hub_com_G)]
-            gyrostat = add_gyrostat_wheels(mbs, body.body, body.node, planet_ground, vehicle, instance, omega_B,
-                                           min(0.1, scenario.simulation.output_step_s))
-        gravity_items = None
-        if gravity is not None:
-            gravity_items = add_node_gravity(mbs, planet_marker, body, rigid, flexible, gravity_E)
-            keep_alive += gravity_items.keep_alive
-            for appendage in jointed:
-                keep_alive += add_central_gravity(mbs, planet_marker, gravity_marker(mbs, appendage), appendage.mass,
-                                                  gravity_E).keep_alive
-        # field forces at the centre of mass of the central body and the appendages on its node; in
-        # the joints build the moving appendages' share acts there too (left out: its lever arm)
-        system_com_B = node_system_com_B(body, rigid, flexible)[1]
-        held = [add_held_load(mbs, body.body, p, system_com_B, C_IE=C_IE) for p in loads]
-        actuator_load = add_actuator_load(mbs, body.body, body.body, C_IE=C_IE) if _has_avionics(vehicle, instance) \
-            else None
-        drives = JointedDrives(jointed) if any(a.section.state == "driven" for a in jointed) else None
-        built_spacecraft.append(BuiltSpacecraft(instance.name, hub_mass, hub_inertia, body, held, rigid, flexible,
-                                                hub_com_G, gravity=gravity_items, actuator_load=actuator_load,
-                                                propellant=tank, jointed=jointed, joint_control=drives,
-                                                gyrostat=gyrostat, origin_I=origin_I, C_IE=C_IE))
+        choice = choose_build(vehicle)
+        spacecraft_build = build_class(choice.kind).add(ctx, instance, vehicle, hub_mass, hub_inertia, hub_com_G,
+                                                        r_I, v_I, quat_to_matrix(q_IB), omega_B)
+        held = [spacecraft_build.add_held_load(mbs, p) for p in loads]
+        actuator_load = spacecraft_build.add_actuator_load(mbs) if _has_avionics(vehicle, instance) else None
+        built_spacecraft.append(BuiltSpacecraft(instance.name, spacecraft_build, held, actuator_load=actuator_load,
+                                                build_reason=choice.reason))
+    built_links = add_links(mbs, {sc.name: sc.build.ports for sc in built_spacecraft}, links)
 
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
@@ -259,46 +176,16 @@ def build(scenario: Scenario) -> BuiltSystem:
             mass, inertia_B = nominal_mass_properties(mbs, sc)
             sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.com_G, planet.gm,
                                         onboard_sun(epoch, planet), gravity)
-    return BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
-                       ephemeris, probe, keep_alive)
+    built = BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
+                        ephemeris, probe, ctx.keep_alive, built_links)
+    built.system_outputs = system_outputs(built)
+    return built
 
 
-def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItems,
-                     rigid: list[RigidAppendageItems], flexible: list[FlexibleAppendageItems],
-                     gravity: PointMassGravity | ZonalGravity) -> CentralGravityItems:
-    """The central gravity on a central body and the appendages sharing its node: the point-mass
-    pull on each part at its own centre of mass (a flexible one's spread over its grids by their
-    masses), so that the weights add no torque about the system's centre of mass; the zonal terms
-    (1e-3 of the pull in LEO) on the whole mass at the undeformed system centre of mass. The tidal
-    difference across the spacecraft (1e-7 of g over 10 m in LEO) is left out. Measured, with the
-    whole weight at the central body's centre of mass instead: a 1000 kg hub with a 50 kg panel
-    3.5 m out hung from it as a pendulum, locked to the radial direction in a 7000 km orbit."""
-    if not (rigid or flexible):
-        return add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity)
-    zonal_marker = zonal_mass = None
-    if isinstance(gravity, ZonalGravity):  # the zonal terms on the whole mass at the system's centre of mass
-        zonal_mass, com_B = node_system_com_B(hub, rigid, flexible)
-        zonal_marker = int(mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub.body, localPosition=com_B.tolist())))
-    items = add_central_gravity(mbs, planet_marker, hub.marker, hub.mass, gravity, zonal_marker, zonal_mass)
-    for app in rigid:
-        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=app.body, localPosition=app.com_B.tolist()))
-        items.objects.append(add_point_mass_gravity(mbs, planet_marker, int(marker), app.mass, gravity))
-    for app in flexible:
-        marker = mass_centre_marker(mbs, app.body, app.point_masses, app.positions_B, app.shapes_B, app.modeset.n_grids)
-        items.objects.append(add_point_mass_gravity(mbs, planet_marker, marker, app.modeset.total_mass, gravity))
-    return items
-
-
-def node_system_com_B(hub: RigidBodyItems, rigid: list[RigidAppendageItems],
-                      flexible: list[FlexibleAppendageItems]) -> tuple[float, np.ndarray]:
-    """Mass (kg) and undeformed centre of mass (m, from the central body's, in B) of a central body
-    with the appendages on its node."""
-    parts = [(hub.mass, np.zeros(3))] + [(app.mass, app.com_B) for app in rigid]
-    for app in flexible:
-        masses = app.point_masses
-        parts.append((app.modeset.total_mass, masses @ app.positions_B / masses.sum()))
-    total = sum(m for m, _ in parts)
-    return float(total), sum(m * c for m, c in parts) / total
+def system_outputs(built: BuiltSystem) -> list[SystemGroup]:
+    """The system-level channel groups of ``built`` (:class:`ggncs_mb.outputs.channels.SystemGroup`):
+    channels made from several spacecraft at once (a formation's relative motion). None yet."""
+    return []
 
 
 def exudyn_origin_I(scenario: Scenario, gm: float) -> np.ndarray:
@@ -330,7 +217,7 @@ def exudyn_frame_C_IE(scenario: Scenario, gm: float, node_type: exu.NodeType) ->
     attitudes = []
     for instance in scenario.spacecraft:
         vehicle = scenario.vehicle_of(instance)
-        if vehicle.is_tree or any(appendage.joint.moves for appendage in vehicle.appendages):
+        if build_class(choose_build(vehicle).kind).reads_parts_in_I:
             return np.eye(3)
         r_I, v_I = instance.orbit.state_si(gm)
         attitudes.append(quat_to_matrix(instance.attitude.initial_state(r_I, v_I)[0]))
@@ -344,49 +231,7 @@ def _has_avionics(vehicle, instance) -> bool:
 def nominal_mass_properties(mbs: exu.MainSystem, sc: BuiltSpacecraft) -> tuple[float, np.ndarray]:
     """Mass (kg) and inertia about the system's centre of mass (kg m^2, B) of the spacecraft as
     built: what its flight software is told (undeformed appendages, joints at their initial angles)."""
-    from .environment.perturbations import BodyState
-    from .flexible import energy as fe
-    from .multibody_outputs import TreeOutputs
-
-    if sc.tree is not None or sc.jointed:
-        from .jointed_outputs import jointed_sample
-
-        if sc.tree is not None:
-            hub = BodyState(*sc.tree.hub_state(mbs), sc.mass, sc.inertia_B)
-            outputs = TreeOutputs(sc)
-            six = outputs.derive([outputs.capture(mbs, hub)])["system_inertia_G"][0]
-        else:
-            hub = BodyState(*node_state_I(mbs, sc.body.node, sc.origin_I, sc.C_IE), sc.mass, sc.inertia_B)
-            spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
-            six = jointed_sample(mbs, sc, hub)["system_inertia_G"] + spin
-        xx, yy, zz, xy, xz, yz = six
-        return sc.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-    rigid = [fe.RigidPart(sc.mass, np.zeros(3), sc.inertia_B)]
-    rigid += [fe.RigidPart(a.mass, a.com_B, a.inertia_cm_B) for a in sc.rigid_appendages]
-    flexible = [(fe.FlexiblePart(a.point_masses, a.positions_B, a.shapes_B, a.stiffness, a.damping),
-                 np.zeros((1, a.modeset.n_modes))) for a in sc.flexible_appendages]
-    mass, _, inertia = fe.mass_properties(rigid, flexible)
-    return mass, inertia[0] + _spin_inertia(sc)
-
-
-def appendage_own_inertia_B(sc: BuiltSpacecraft) -> np.ndarray:
-    """Sum of the inertias (kg m^2, B) of the appendages on the central body's node, each about its
-    own centre of mass (a flexible one undeformed)."""
-    from .flexible import energy as fe
-
-    total = sum((app.inertia_cm_B for app in sc.rigid_appendages), np.zeros((3, 3)))
-    for app in sc.flexible_appendages:
-        part = fe.FlexiblePart(app.point_masses, app.positions_B, app.shapes_B, app.stiffness, app.damping)
-        total = total + fe.mass_properties([], [(part, np.zeros((1, app.modeset.n_modes)))])[2][0]
-    return total
-
-
-def _spin_inertia(sc: BuiltSpacecraft) -> np.ndarray:
-    """The gyrostat wheels' spin inertia J_s a a^T, which their rigid parts leave out."""
-    if sc.gyrostat is None:
-        return np.zeros((3, 3))
-    g = sc.gyrostat
-    return np.einsum("k,ki,kj->ij", g.spin_inertia, g.axes_B, g.axes_B)
+    return sc.build.nominal_mass_properties(mbs)
 
 
 def onboard_sun(epoch: Epoch, planet: Planet):

@@ -93,6 +93,7 @@ def describe(scenario) -> str:
     """A human-readable summary of a valid scenario."""
     import numpy as np
 
+    from .builds.choice import choose_build
     from .frames.kepler import cartesian_to_kepler, orbital_period
     from .scenario.instantiate import make_gravity, make_planet
 
@@ -129,13 +130,8 @@ def describe(scenario) -> str:
             lines.append(f"    state r {np.round(r / 1e3, 3).tolist()} km, v {np.round(v, 3).tolist()} m/s "
                          "(no orbital plane)")
         vehicle = scenario.vehicle_of(sc)
-        if vehicle.is_tree:
-            lines.append("    built as a kinematic tree (minimal coordinates): moving joints or wheels")
-        elif vehicle.build_kind == "joints":
-            lines.append("    built with revolute joints (maximal coordinates, generalized-alpha): a flexible "
-                         "appendage on a moving joint")
-        if vehicle.wheels and not vehicle.is_tree:
-            lines.append("    wheels as a gyrostat on the central body (beside flexible appendages)")
+        choice = choose_build(vehicle)
+        lines.append(f"    build {choice.kind}: {choice.reason}")
         for appendage in vehicle.appendages:
             joint = appendage.joint
             how = "fixed" if joint.type == "fixed" else f"revolute, {joint.state} at {joint.angle_deg:g} deg"

@@ -38,15 +38,10 @@ import numpy as np
 from numpy.typing import NDArray
 from tqdm import tqdm
 
-from .assembly import BuiltSpacecraft, BuiltSystem, appendage_own_inertia_B
-from .bodies.held_loads import acts_on_mass
-from .bodies.rigid import node_state_I, set_rigid_body_mass
+from .assembly import BuiltSpacecraft, BuiltSystem
 from .environment.perturbations import BodyState, EnvironmentContext
-from .flexible_outputs import NodeBuildOutputs
-from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
-from .multibody_outputs import TreeOutputs
 from .outputs.avionics import avionics_channels, avionics_sample, make_truth
-from .outputs.channels import ChannelSpec
+from .outputs.channels import BatchedGroup, ChannelSpec
 from .outputs.environment import GeodeticOutputs, environment_channels
 from .outputs.state import STATE_CHANNELS, held_load_channels, state_sample
 from .results import MemoryRecorder, ResultsWriter
@@ -198,20 +193,15 @@ class Simulation:
         self.built = built
         self.sim = built.scenario.simulation
         self.held = [(sc, load) for sc in built.spacecraft for load in sc.held_loads]
-        self.controls = [control for sc in built.spacecraft for control in (sc.joint_control, sc.gyrostat)
-                         if control is not None]
+        self.controls = [control for sc in built.spacecraft for control in sc.build.controls()]
+        self.controls += [built_link.link for built_link in built.links]  # switched at their events
         self.avionics = [sc for sc in built.spacecraft if sc.avionics is not None]
-        self._appendage_own_inertia = {sc.name: appendage_own_inertia_B(sc) for sc in built.spacecraft}
-        self._tree_outputs = {sc.name: TreeOutputs(sc) for sc in built.spacecraft if sc.tree is not None}
-        # channel groups captured at each output and derived per batch (see flexible_outputs.py)
-        self.batched: list[tuple[BuiltSpacecraft, NodeBuildOutputs | TreeOutputs | GeodeticOutputs]] = []
+        # channel groups captured at each output and derived per batch (ggncs_mb.outputs.channels)
+        self.batched: list[tuple[BuiltSpacecraft, BatchedGroup]] = []
         for sc in built.spacecraft:
             if built.probe is not None:
                 self.batched.append((sc, GeodeticOutputs(built.rotation, built.planet)))
-            if sc.tree is not None:
-                self.batched.append((sc, self._tree_outputs[sc.name]))
-            elif (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
-                self.batched.append((sc, NodeBuildOutputs(sc)))
+            self.batched += [(sc, group) for group in sc.build.batched(sc)]
         self.times, self.is_output, self.due = schedule(
             self.sim.duration_s, self.sim.output_step_s,
             [update_times(load.perturbation, self.sim.duration_s) for _, load in self.held]
@@ -224,24 +214,24 @@ class Simulation:
         out = {}
         for sc in self.built.spacecraft:
             specs = [*STATE_CHANNELS, *environment, *held_load_channels(sc.held_loads)]
-            if sc.jointed:
-                specs += jointed_channels(sc)
-            if sc.gyrostat is not None:
-                specs += gyrostat_channels(sc)
+            specs += sc.build.channels()
             for owner, outputs in self.batched:
                 if owner is sc:
                     specs += outputs.channels()
             if sc.avionics is not None:
                 specs += avionics_channels(sc)
+            for built_link in self.built.links:
+                if built_link.owner == sc.name:
+                    specs += built_link.channels()
             out[sc.name] = specs
+        for group in self.built.system_outputs:
+            for name, specs in group.channels().items():
+                out[name] += specs
         return out
 
     def body_state(self, sc: BuiltSpacecraft) -> BodyState:
-        mbs = self.built.mbs
         # the mass is the whole spacecraft's: the field forces (third bodies, harmonics) pull all of it
-        if sc.tree is not None:
-            return BodyState(*sc.tree.hub_state(mbs), sc.total_mass, sc.inertia_B)
-        return BodyState(*node_state_I(mbs, sc.body.node, sc.origin_I, sc.C_IE), sc.total_mass, sc.inertia_B)
+        return sc.build.body_state(self.built.mbs)
 
     def context(self, t: float) -> EnvironmentContext:
         b = self.built
@@ -255,31 +245,13 @@ class Simulation:
                 continue
             if sc.name not in states:
                 state = self.body_state(sc)
-                states[sc.name] = dataclasses.replace(state, inertia_B=self.gradient_inertia_B(sc, state))
+                states[sc.name] = dataclasses.replace(state, inertia_B=sc.build.gradient_inertia_B(self.built.mbs,
+                                                                                                    state))
             force_I, torque_B = load.perturbation.evaluate(ctx, states[sc.name])
             load.set(self.built.mbs, force_I, torque_B)
         for sc in self.built.spacecraft:
-            if sc.tree is not None and sc.name in states:
-                self.push_tree_loads(sc)
-
-    def gradient_inertia_B(self, sc: BuiltSpacecraft, state: BodyState) -> NDArray[np.float64]:
-        """The inertia (kg m^2, B) the gravity-gradient torque takes. Node and joints builds: every
-        part already feels the central pull at its own centre of mass, which makes the gradient
-        torque of their offsets; the perturbation adds that of each part's own inertia about its
-        centre (the moving appendages' own left out). Tree: the pull is on the centre of mass alone,
-        so the torque takes the whole system's inertia about it at the current joint angles."""
-        if sc.tree is not None:
-            outputs = self._tree_outputs[sc.name]
-            xx, yy, zz, xy, xz, yz = outputs.derive([outputs.capture(self.built.mbs, state)])["system_inertia_G"][0]
-            return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-        return sc.inertia_B + self._appendage_own_inertia[sc.name]
-
-    def push_tree_loads(self, sc: BuiltSpacecraft) -> None:
-        """The sums of a tree spacecraft's held loads (environment and actuators) into its tree."""
-        loads = sc.held_loads + ([sc.actuator_load] if sc.actuator_load is not None else [])
-        surface = [load for load in loads if not acts_on_mass(load.perturbation)]
-        sc.tree.set_held_loads(self.built.mbs, sum((load.force_I for load in surface), np.zeros(3)),
-                               sum((load.torque_B for load in loads), np.zeros(3)))
+            if sc.name in states:
+                sc.build.loads_changed(self.built.mbs, sc.loads())
 
     def update_avionics(self, t: float, due: NDArray[np.bool_], ctx: EnvironmentContext) -> None:
         """Run each due spacecraft's sensors, GNC and actuators on its true state; set what the
@@ -297,21 +269,10 @@ class Simulation:
                 raise SimulationError(f"at t = {t:.6g} s the avionics of {sc.name} failed: {type(exc).__name__}: "
                                       f"{exc} ({where.filename}, line {where.lineno})") from None
             sc.actuator_load.set(mbs, state.C_IB @ applied.force_B, applied.torque_B)
-            if sc.tree is not None:
-                self.push_tree_loads(sc)
-                if applied.wheel_torques:
-                    sc.joint_control.set_avionics_torques(mbs, t, applied.wheel_torques)
-            elif sc.gyrostat is not None and applied.wheel_torques:
-                sc.gyrostat.set_avionics_torques(mbs, t, applied.wheel_torques)
-            if sc.propellant is not None:
-                left = sum(thrusters.propellant_mass for thrusters in sc.avionics.thrusters)
-                mass, inertia = sc.propellant.mass_properties(left)
-                if mass != sc.mass:
-                    set_rigid_body_mass(mbs, sc.body.body, mass, inertia)
-                    if sc.gravity is not None:
-                        # the central body's own pull, and the zonal terms' on the whole spacecraft
-                        sc.gravity.set_mass(mbs, mass, zonal_mass=sc.total_mass - sc.mass + mass)
-                    sc.mass, sc.inertia_B = mass, inertia
+            sc.build.loads_changed(mbs, sc.loads())
+            sc.build.set_wheel_torques(mbs, t, applied.wheel_torques)
+            if sc.build.mass_changes:
+                sc.build.set_propellant(mbs, sum(thrusters.propellant_mass for thrusters in sc.avionics.thrusters))
 
     def update_controls(self, t: float, due: NDArray[np.bool_]) -> None:
         for control, is_due in zip(self.controls, due, strict=True):
@@ -334,13 +295,11 @@ class Simulation:
             if probe is not None and ctx is not None:
                 own.update(probe.evaluate(ctx, state))
             out.update({(sc.name, key): value for key, value in own.items()})
-            if sc.jointed:
-                out.update({(sc.name, key): value for key, value in jointed_sample(self.built.mbs, sc, state).items()})
-            if sc.gyrostat is not None:
-                out.update({(sc.name, key): value for key, value in
-                            gyrostat_sample(self.built.mbs, sc).items()})
+            out.update({(sc.name, key): value for key, value in sc.build.sample(self.built.mbs, state).items()})
             if sc.avionics is not None:
                 out.update({(sc.name, key): value for key, value in avionics_sample(sc, state).items()})
+        for built_link in self.built.links:
+            out.update({(built_link.owner, key): value for key, value in built_link.sample(self.built.mbs).items()})
         captures = [outputs.capture(self.built.mbs, states[sc.name]) for sc, outputs in self.batched]
         return out, captures
 
@@ -353,6 +312,12 @@ class Simulation:
             for key, values in outputs.derive([captures[g] for _, _, captures in pending]).items():
                 for row, value in zip(rows, values, strict=True):
                     row[(sc.name, key)] = value
+        if self.built.system_outputs:  # from every spacecraft's rows, once they are whole
+            times = np.array([t for t, _, _ in pending])
+            for group in self.built.system_outputs:
+                for key, values in group.derive(times, rows).items():
+                    for row, value in zip(rows, values, strict=True):
+                        row[key] = value
         return [(t, row) for (t, _, _), row in zip(pending, rows, strict=True)]
 
     def _emit(self, writer: ResultsWriter | MemoryRecorder | None, pending: list) -> None:
@@ -377,9 +342,9 @@ class Simulation:
                    leave=False, bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
         lines = _ProgressLines(float(self.sim.duration_s), start) if progress == "lines" else None
         times, is_output, due = self.times, self.is_output, self.due
-        if any(app.output_grids for sc in self.built.spacecraft for app in [*sc.flexible_appendages, *sc.jointed]):
+        if any(sc.build.needs_accelerations for sc in self.built.spacecraft):
             settings.timeIntegration.explicit.computeEndOfStepAccelerations = True  # the grids' accelerations
-        if any(sc.propellant is not None for sc in self.avionics):
+        if any(sc.build.mass_changes for sc in self.avionics):
             settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as the thrusters burn
         pending: list[tuple[float, dict, list[tuple]]] = []
         n_held, n_controls = len(self.held), len(self.controls)

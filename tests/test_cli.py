@@ -75,6 +75,21 @@ def test_check_prints_a_summary(capsys):
     assert "a 26555.000 km, e 0.722200, i 63.4000 deg" in out and "period 11.9627 h" in out
 
 
+@pytest.mark.parametrize("name, kind, why", [
+    ("flexible_satellite", "node", "share the central body's node"),
+    ("hinged_panels", "tree", "one kinematic tree"),
+    ("flexible_array_drive", "joints", "bodies on revolute joints"),
+])
+def test_check_prints_the_build_and_why(name, kind, why, capsys):
+    """`ggncs check` names the build each spacecraft gets and the reason. Reference: the README's
+    scenario table and DESIGN's Multi-body section, which state these facts (flexible arrays on locked
+    joints on the central body's node; the hinged panels as a kinematic tree; flexible arrays on
+    driven hinges in the joints build), not the code that chooses."""
+    assert main(["check", str(ROOT / "scenarios" / f"{name}.toml")]) == 0
+    lines = [line.strip() for line in capsys.readouterr().out.splitlines() if line.strip().startswith("build ")]
+    assert len(lines) == 1 and lines[0].startswith(f"build {kind}: ") and why in lines[0], lines
+
+
 def test_run_plot_export(tmp_path, capsys):
     data = scenario_dict(outputs={"plots": ["ground_track", "orbital_elements", "energy", "attitude"],
                                   "csv_channels": ["sat/position_I"]})

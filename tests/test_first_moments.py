@@ -324,7 +324,7 @@ def test_joints_build_with_the_offset_mass_beam_on_a_spring_hinge(beam, tmp_path
         simulation={"duration_s": 1.0, "solver": "generalized_alpha", "step_s": 0.001, "output_step_s": 0.1})
     scenario = scenario_from_dict(data)
     built = build(scenario)
-    assert built.spacecraft[0].jointed
+    assert built.spacecraft[0].build.jointed
     model = gframe.GFrameModel(reference_spacecraft(scenario))
     x0 = model.initial_state()
     row = moving_frequencies(built, model, x0)

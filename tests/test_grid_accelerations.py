@@ -30,7 +30,7 @@ def test_tip_grid_acceleration_agrees_with_the_reference():
     tip = int(load_appendage_modes(wing, scenario.base_dir).grid_ids[-1])
     wing.output_grids = [tip]
     built, rec = run_in_memory(scenario)
-    modeset = built.spacecraft[0].flexible_appendages[0].modeset
+    modeset = built.spacecraft[0].build.flexible_appendages()[0].modeset
     shapes = modeset.shapes[:, list(modeset.grid_ids).index(tip), :3]
     model = gframe.GFrameModel(reference_spacecraft(scenario))
     result = model.simulate(model.initial_state(), 3.0, t_eval=rec.t)

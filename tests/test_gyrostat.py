@@ -52,7 +52,7 @@ def test_flexible_wing_and_a_motor_driven_wheel_agree_with_the_reference():
     loads = [{"type": "wheel_torque", "wheel": "wheel_1", "torque_N_m": 0.2, "start_s": 2.0, "end_s": 8.0}]
     scenario = scenario_from_dict(flexible_with_wheels([WHEEL], loads))
     built, rec = run_in_memory(scenario)
-    assert built.spacecraft[0].gyrostat is not None and built.spacecraft[0].tree is None
+    assert built.spacecraft[0].build.gyrostat is not None and built.spacecraft[0].build.kind != "tree"
     assert relative_drift(rec["sc/angular_momentum_I"]) < 1e-9
     model = gframe.GFrameModel(reference_spacecraft(scenario))
     x0 = model.initial_state(omega_G=scenario.spacecraft[0].attitude.omega_B_si,
@@ -120,7 +120,7 @@ def test_wheels_with_a_flexible_wing_on_a_moving_joint_build_with_joints():
     data["vehicles"]["v"]["appendages"] = [wing]
     data["simulation"] = {"duration_s": 10.0, "solver": "generalized_alpha", "step_s": 0.002, "output_step_s": 0.1}
     built, rec = run_in_memory(scenario_from_dict(data))
-    assert built.spacecraft[0].jointed and built.spacecraft[0].gyrostat is not None
+    assert built.spacecraft[0].build.jointed and built.spacecraft[0].build.gyrostat is not None
     assert relative_drift(rec["sc/angular_momentum_I"]) < 1e-5
     assert np.ptp(rec["sc/wheel_speed_wheel_1"][:, 0]) > 0.0
     assert np.ptp(rec["sc/joint_angle_wing"][:, 0]) > 0.01

@@ -174,7 +174,7 @@ def test_numpy_tree_kinematics_match_exudyn_sensors_after_rebasing():
     data = free_floating(hinged_panels(wheels=[WHEEL]), omega_deg_s=(20.0, -15.0, 10.0), duration=30.0,
                          output=0.5)
     built, _rec = run_in_memory(scenario_from_dict(data))
-    tree = built.spacecraft[0].tree
+    tree = built.spacecraft[0].build.tree
     assert np.linalg.norm(tree.base_rotation - np.eye(3)) > 0.1  # the base has been re-based
     q, q_t = tree.coordinates(built.mbs)
     frames = link_frames(tree.layout, tree.base_rotation[None], q[None], q_t[None], _BASE_ROTATION_LINK)
@@ -241,7 +241,7 @@ def test_orbit_of_a_hinged_spacecraft_is_its_centre_of_mass_orbit():
                                       "inclination_deg": 0.0}
     data["outputs"] = {"plots": []}
     built, rec = run_in_memory(scenario_from_dict(data))
-    tree = built.spacecraft[0].tree
+    tree = built.spacecraft[0].build.tree
     r_C, v_C = tree.com_state(built.mbs)
     mu = built.planet.gm
     energy_end = 0.5 * v_C @ v_C - mu / np.linalg.norm(r_C)
@@ -270,7 +270,7 @@ def test_external_forces_leave_the_motion_about_the_centre_of_mass_alone():
     built, rec = run_in_memory(scenario_from_dict(data))
     forces = rec["sc/force_third_body_I"]
     assert np.min(np.linalg.norm(forces, axis=1)) > 1e-4  # N: the loads did act
-    tree = built.spacecraft[0].tree
+    tree = built.spacecraft[0].build.tree
     positions = np.array([state[2] for state in tree.link_states(built.mbs)])
     masses = np.array([body.mass for body in tree.links])
     assert np.linalg.norm(masses @ positions / tree.total_mass) < 1e-9

@@ -306,7 +306,7 @@ def test_an_appendage_straight_from_nastran_results(tmp_path):
                      "loads": [{"type": "step_torque", "torque_G_N_m": [0.0, 0.0, 0.1], "start_s": 0.1}]}],
         simulation={"duration_s": 0.5, "output_step_s": 0.01})
     built, rec = run_in_memory(scenario)
-    modeset = built.spacecraft[0].flexible_appendages[0].modeset
+    modeset = built.spacecraft[0].build.flexible_appendages()[0].modeset
     assert modeset.extra["nastran_units"] == "mm-kg-s"
     op2 = read_op2(str(DATA / "satk_bar" / "pn_mwe_s-solution_1.op2"), debug=None, build_dataframe=False)
     lama = next(iter(op2.eigenvalues.values()))
@@ -475,7 +475,7 @@ def test_grid_outputs_are_the_modal_superposition(tmp_path):
     scenario = flexible_satellite(tmp_path, duration=2.0)
     scenario.vehicles["sat"].appendages[0].output_grids = [11]
     built, rec = run_in_memory(scenario)
-    app = built.spacecraft[0].flexible_appendages[0]
+    app = built.spacecraft[0].build.flexible_appendages()[0]
     eta = rec["sat/modal_wing_plus_y"]
     # the tip grid of the hand-made Ritz wing: shapes[:, -1, 0] per mode, bending in x only
     np.testing.assert_allclose(rec["sat/grid_wing_plus_y_11_u_A"][:, 0], eta @ app.modeset.shapes[:, -1, 0],
@@ -661,7 +661,7 @@ def test_an_asymmetric_spacecraft_in_orbit_feels_only_the_gravity_gradient(joint
         simulation={"duration_s": 300.0, "solver": "dopri5", "relative_tolerance": 1e-12,
                     "absolute_tolerance": 1e-12, "output_step_s": 10.0})
     built, rec = run_in_memory(scenario)
-    assert (built.spacecraft[0].tree is not None) == (joint["type"] == "revolute")
+    assert (built.spacecraft[0].build.kind == "tree") == (joint["type"] == "revolute")
     n = np.sqrt(built.planet.gm / 7.0e6**3)
     x_com = 50.0 * 3.5 / 1050.0
     offsets = 1000.0 * x_com**2 + 50.0 * (3.5 - x_com) ** 2
@@ -799,7 +799,7 @@ def test_field_forces_do_work_at_the_point_they_pull(joint):
         simulation={"duration_s": 600.0, "solver": "dopri5", "relative_tolerance": 1e-12,
                     "absolute_tolerance": 1e-12, "output_step_s": 1.0})
     built, rec = run_in_memory(scenario)
-    assert (built.spacecraft[0].tree is not None) == (joint["type"] == "revolute")
+    assert (built.spacecraft[0].build.kind == "tree") == (joint["type"] == "revolute")
     force_I = rec["sc/force_third_body_I"]
     assert np.all(force_I == force_I[0]) and np.linalg.norm(force_I[0]) > 1e-3  # N: held once, and it pulls
     energy = rec["sc/kinetic_energy"][:, 0]

@@ -1,8 +1,8 @@
 """A flexible appendage with ``mode_count = 1``: exudyn gives a one-coordinate node's coordinates as
 a float, not an array, and the outputs (energies, momentum, grid outputs) crashed on it: in
 ggncs_mb/flexible/energy.kinetic_energy_parts (node build, a matmul of shape (K,) with (1, 3))
-and in ggncs_mb/jointed_outputs.py (joints build, an einsum). Both now read modal nodes through
-``jointed_outputs.modal_coordinates``.
+and in ggncs_mb/builds/joints.py (joints build, an einsum). Both now read modal nodes through
+``ggncs_mb.outputs.appendages.modal_coordinates``.
 
 References: conservation of energy and angular momentum (torque-free, undamped), and the
 independent G-frame formulation (validation/gframe.py, scipy DOP853 at 1e-12) for the hub rate and
@@ -62,7 +62,7 @@ def test_validate_compares_a_one_mode_wing_with_the_reference():
 
 def test_a_one_mode_wing_on_a_free_hinge_follows_the_reference():
     """The joints build (the wing a body of its own on a revolute joint, generalized-alpha at 1 ms;
-    ggncs_mb/jointed_outputs.py, which crashed on the one-coordinate node too) against the G-frame
+    ggncs_mb/builds/joints.py, which crashed on the one-coordinate node too) against the G-frame
     reference for 5 s of tumbling: hub rate and joint angle within the issue's 1e-6 of their ranges
     (measured 1.4e-7 and 1.1e-7), modal coordinates within generalized-alpha's second-order error
     (measured 7.7e-5; bound 4e-4, tests/test_jointed.py's)."""

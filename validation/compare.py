@@ -206,8 +206,8 @@ def exudyn_mass_matrix(built) -> np.ndarray:
     matrix = np.asarray(solver.GetSystemMassMatrix())
     solver.FinalizeSolver(built.mbs, settings)
     sc = built.spacecraft[0]
-    if sc.body is not None:  # the central body's position coordinates from exudyn's turned frame E to I
-        start = int(built.mbs.GetNodeODE2Index(sc.body.node))
+    if sc.build.ports.node is not None:  # the central body's position coordinates from exudyn's turned frame E to I
+        start = int(built.mbs.GetNodeODE2Index(sc.build.ports.node))
         T = np.eye(matrix.shape[0])
         T[start:start + 3, start:start + 3] = np.asarray(sc.C_IE).T  # dq_E = C_EI dq_I
         matrix = T.T @ matrix @ T
@@ -231,9 +231,9 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
     data: dict = {}
 
     model = gframe.GFrameModel(reference_spacecraft(scenario))
-    if sc.tree is not None:
+    if sc.build.kind == "tree":  # minimal coordinates: the tree's own comparison
         return compare_tree(scenario, built, model, data), data
-    if sc.jointed or sc.gyrostat is not None:
+    if sc.build.moving_joints() or sc.build.wheel_speeds(built.mbs, 0.0):  # joints, or wheels as a gyrostat
         return compare_joints_and_gyrostat(scenario, built, model, data), data
     model_rot = gframe.GFrameModel(reference_spacecraft(scenario, translational=True))  # rotary inertia left out
     x0 = model.initial_state()
@@ -273,7 +273,7 @@ def compare(scenario: Scenario, duration: float | None = None) -> tuple[list[Com
                            "largest difference over the run, relative to the largest range of a component"))
     data["omega"] = (t, omega_exu, omega_ref)
     worst, modal = None, {}
-    for app in sc.flexible_appendages:
+    for app in sc.build.flexible_appendages():
         eta_ref = np.array([s.eta[app.name] for s in ref_states])
         eta_exu = recorder[f"{sc.name}/modal_{app.name}"]
         error = relative_difference(eta_exu, eta_ref)
@@ -395,7 +395,7 @@ def cantilever_frequencies(built, model: gframe.GFrameModel, x0) -> Comparison |
     sets themselves, which the finite-element eigen-solve (NASTRAN's or the project's own) found with the
     grids' rotary inertia: 1e-6 relative. None without flexible appendages."""
     sc = built.spacecraft[0]
-    flexible = [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]
+    flexible = sc.build.flexible_appendages()
     if not flexible:
         return None
     mbs = built.mbs
@@ -504,7 +504,7 @@ def compare_tree(scenario: Scenario, built, model: gframe.GFrameModel, data: dic
     data["omega"] = (t, recorder[f"{sc.name}/omega_B"], omega_ref)
     data["modal"] = (t, {})
     data["frequencies"] = ([], [], [])
-    for joint in sc.tree.joints:
+    for joint in sc.build.tree.joints:
         if joint.kind == "wheel":
             results.append(history(f"wheel {joint.name} speed history",
                                    recorder[f"{sc.name}/wheel_speed_{joint.name}"][:, 0],
@@ -540,7 +540,7 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     angles, wheel speeds and every modal coordinate, and the angular momentum of a torque-free run.
     Generalized-alpha is second-order accurate: at the steps a study uses the histories stay above
     1e-6 (tests/test_jointed.py gives the errors against the step), and the report says so."""
-    from ggncs_mb.assembly import _spin_inertia
+    from ggncs_mb.builds.base import spin_inertia
     from ggncs_mb.results import MemoryRecorder
     from ggncs_mb.simulation import Simulation
 
@@ -551,7 +551,8 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     Simulation(built).run(recorder, progress=False)
     t = recorder.t
     ref = [model.unpack(x) for x in model.simulate(x0, scenario.simulation.duration_s, t_eval=t).x]
-    spin = _spin_inertia(sc)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]  # the wheels' spin, left out of the channel
+    # the wheels' spin, left out of the channel
+    spin = spin_inertia(sc.build.gyrostat)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
     results = [inertia_at_start(recorder[f"{sc.name}/system_inertia_G"][0] + spin, model, x0)]
 
     frequencies = moving_frequencies(built, model, x0)  # exudyn projects its joint constraints out
@@ -562,8 +563,8 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
         results.append(cantilever)
 
     step = scenario.simulation.step_s or scenario.simulation.output_step_s
-    order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this" if sc.jointed
-                  else "largest difference over the run, relative to the largest range")
+    order_note = (f"generalized-alpha at {step * 1e3:g} ms: second order, halving the step quarters this"
+                  if sc.build.moving_joints() else "largest difference over the run, relative to the largest range")
 
     omega_ref = np.array([s.omega_G for s in ref])
     results.append(history("central body angular rate history", recorder[f"{sc.name}/omega_B"], omega_ref,
@@ -571,14 +572,14 @@ def compare_joints_and_gyrostat(scenario: Scenario, built, model: gframe.GFrameM
     data["omega"] = (t, recorder[f"{sc.name}/omega_B"], omega_ref)
     data["frequencies"] = ([], [], [])
     modal = {}
-    for app in sc.jointed:
-        results.append(history(f"joint {app.name} angle history", recorder[f"{sc.name}/joint_angle_{app.name}"][:, 0],
-                               np.array([s.theta[app.name] for s in ref]), order_note))
+    for name in sc.build.moving_joints():
+        results.append(history(f"joint {name} angle history", recorder[f"{sc.name}/joint_angle_{name}"][:, 0],
+                               np.array([s.theta[name] for s in ref]), order_note))
     for wheel in vehicle.wheels:
         results.append(history(f"wheel {wheel.name} speed history",
                                recorder[f"{sc.name}/wheel_speed_{wheel.name}"][:, 0],
                                np.array([s.wheel_speed[wheel.name] for s in ref]), order_note))
-    for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
+    for app in sc.build.flexible_appendages():
         eta_exu = recorder[f"{sc.name}/modal_{app.name}"]
         eta_ref = np.array([s.eta[app.name] for s in ref])
         modal[app.name] = (eta_exu, eta_ref)

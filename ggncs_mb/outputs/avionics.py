@@ -33,7 +33,10 @@ _SENSOR_CHANNELS = {
 
 def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
     """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun
-    and the magnetic field only when a block due now reads them)."""
+    and the magnetic field only when a block due now reads them).
+
+    ``built`` is the whole system: another spacecraft's true state is ``other.state(built.mbs)``
+    for ``other`` in ``built.spacecraft`` (what relative sensors read)."""
     needs_sun, needs_field = sc.avionics.environment_needs(ctx.t)
     sun_I = None
     illumination = 1.0
@@ -50,12 +53,7 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
                   np.zeros(3))
     if sc.actuator_load is not None:
         force_I = force_I + sc.actuator_load.force_I
-    speeds = {}
-    if sc.tree is not None:
-        _, q_t = sc.tree.coordinates(built.mbs)
-        speeds = {j.name: float(q_t[j.coordinate]) for j in sc.tree.joints if j.kind == "wheel"}
-    elif sc.gyrostat is not None:
-        speeds = dict(zip(sc.gyrostat.names, sc.gyrostat.speeds(built.mbs, ctx.t).tolist(), strict=True))
+    speeds = sc.build.wheel_speeds(built.mbs, ctx.t)
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
                  state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
                  built.planet.equatorial_radius, speeds, sc.total_mass)

@@ -556,15 +556,11 @@ class VehicleDefinition(Section):
 
     @property
     def build_kind(self) -> str:
-        """How exudyn holds it: 'node' (fixed and locked appendages share the central body's node),
-        'tree' (moving joints or wheels, all appendages rigid: one kinematic tree, minimal
-        coordinates) or 'joints' (a flexible appendage and a moving joint: bodies on revolute joints,
-        maximal coordinates, generalized-alpha). Wheels beside a flexible appendage make the central
-        body a gyrostat (node and joints builds)."""
-        moving = any(a.joint.moves for a in self.appendages)
-        if (self.wheels or moving) and not any(a.type == "flexible" for a in self.appendages):
-            return "tree"
-        return "joints" if moving else "node"
+        """How exudyn holds it: 'node', 'tree' or 'joints', as :func:`ggncs_mb.builds.choose_build`
+        (the one place that decides it) gives it."""
+        from ..builds.choice import choose_build
+
+        return choose_build(self).kind
 
     @property
     def is_tree(self) -> bool:

@@ -1,4 +1,12 @@
-"""Output channels of a spacecraft built with revolute joints (maximal coordinates).
+"""The joints build: a flexible appendage and a moving joint — each appendage on a moving joint is a
+body of its own (a rigid body, or an FFRF body on its own floating frame) on a revolute joint to the
+central body (maximal coordinates, generalized-alpha); the fixed and locked appendages share the
+central body's node as in the node build (:class:`JointsBuild` extends :class:`~.node.NodeBuild`).
+Gravity: each moving appendage is pulled at its own centre of mass; the held field forces act at the
+centre of mass of the central body and its node's appendages (left out: the moving appendages'
+lever arm).
+
+Its output channels are read at once (no batch):
 
 Everything is summed over its mass elements in I: the central body and the appendages on its node
 (rigid bodies, and the flexible ones' grids as point masses, the translational model the FFRF body
@@ -14,19 +22,102 @@ one on its own floating frame):
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
 import exudyn as exu
 import numpy as np
 from numpy.typing import NDArray
 
-from .environment.perturbations import BodyState
-from .outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
-from .outputs.channels import ChannelSpec
+from ..bodies.central_gravity import add_central_gravity
+from ..bodies.jointed import JointedAppendage, JointedDrives, add_jointed_appendage, gravity_marker
+from ..environment.perturbations import BodyState
+from ..outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
+from ..outputs.channels import BatchedGroup, ChannelSpec
+from .base import spin_inertia
+from .node import NodeBuild
 
 FloatArray = NDArray[np.float64]
 _ovt = exu.OutputVariableType
 
 
-def jointed_channels(sc) -> list[ChannelSpec]:
+def add_jointed_appendages(mbs: exu.MainSystem, hub, vehicle, com_G: np.ndarray, hub_state: tuple,
+                           base_dir) -> list[JointedAppendage]:
+    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
+    from ..scenario.instantiate import load_appendage_modes
+
+    out = []
+    for appendage in vehicle.appendages:
+        joint = appendage.joint
+        if not joint.moves:
+            continue
+        r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
+        if appendage.type == "rigid":
+            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+                                             mass=appendage.mass_kg, inertia_A=appendage.inertia_J,
+                                             com_A=appendage.center_of_mass_J_m))
+        else:
+            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+                                             modeset=load_appendage_modes(appendage, base_dir),
+                                             output_grids=tuple(appendage.output_grids)))
+    return out
+
+
+@dataclass
+class JointsBuild(NodeBuild):
+    """A node build whose moving appendages are bodies on revolute joints (see the module's docstring)."""
+
+    kind: ClassVar[str] = "joints"
+    reads_parts_in_I: ClassVar[bool] = True  # the moving appendages' nodes are read in I directly
+
+    jointed: list[JointedAppendage] = field(default_factory=list)
+    drives: JointedDrives | None = None
+
+    @classmethod
+    def _add_moving_appendages(cls, ctx, body, vehicle, hub_com_G, hub_state) -> list[JointedAppendage]:
+        return add_jointed_appendages(ctx.mbs, body, vehicle, hub_com_G, hub_state, ctx.scenario.base_dir)
+
+    @classmethod
+    def _add_moving_gravity(cls, ctx, moving: list[JointedAppendage]) -> None:
+        for appendage in moving:
+            ctx.keep_alive += add_central_gravity(ctx.mbs, ctx.planet_marker, gravity_marker(ctx.mbs, appendage),
+                                                  appendage.mass, ctx.gravity_E).keep_alive
+
+    def _set_moving(self, moving: list[JointedAppendage]) -> None:
+        self.jointed = moving
+        self.drives = JointedDrives(moving) if any(a.section.state == "driven" for a in moving) else None
+
+    @property
+    def total_mass(self) -> float:
+        return super().total_mass + sum(a.mass for a in self.jointed)
+
+    def controls(self) -> list[Any]:
+        return ([self.drives] if self.drives is not None else []) + super().controls()
+
+    def flexible_appendages(self) -> list[Any]:
+        return [*self.node_flexible, *(a for a in self.jointed if a.flexible)]
+
+    def moving_joints(self) -> list[str]:
+        return [a.name for a in self.jointed]
+
+    def channels(self) -> list[ChannelSpec]:
+        return jointed_channels(self) + super().channels()
+
+    def sample(self, mbs: exu.MainSystem, state: BodyState) -> dict[str, FloatArray]:
+        return {**jointed_sample(mbs, self, state), **super().sample(mbs, state)}
+
+    def batched(self, sc: Any) -> list[BatchedGroup]:
+        return []  # read at once: the moving bodies' states are exudyn's own
+
+    def nominal_mass_properties(self, mbs: exu.MainSystem) -> tuple[float, FloatArray]:
+        """From the channels' own sums over the mass elements, joints at their angles now (as built:
+        the initial ones), the wheels' spin inertia added."""
+        spin = spin_inertia(self.gyrostat)[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+        xx, yy, zz, xy, xz, yz = jointed_sample(mbs, self, self.body_state(mbs))["system_inertia_G"] + spin
+        return self.total_mass, np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def jointed_channels(build: JointsBuild) -> list[ChannelSpec]:
     specs = [
         *SYSTEM_CHANNELS,
         ChannelSpec("kinetic_energy", 1, "J", "", "kinetic energy of all bodies"),
@@ -34,12 +125,12 @@ def jointed_channels(sc) -> list[ChannelSpec]:
         ChannelSpec("kinetic_energy_elastic", 1, "J", "", "kinetic energy of the modal rates alone (1/2 sum m |u'|^2)"),
         ChannelSpec("joint_spring_energy", 1, "J", "", "energy in the joint springs and drive servos"),
     ]
-    for app in sc.jointed:
+    for app in build.jointed:
         specs += [ChannelSpec(f"joint_angle_{app.name}", 1, "rad", "", f"{app.section.state} joint angle"),
                   ChannelSpec(f"joint_rate_{app.name}", 1, "rad/s", "", "joint rate"),
                   ChannelSpec(f"joint_torque_{app.name}", 1, "N m", "",
                               "spring, damper or drive torque on the appendage about the joint axis")]
-    for app in [*sc.flexible_appendages, *(a for a in sc.jointed if a.flexible)]:
+    for app in [*build.node_flexible, *(a for a in build.jointed if a.flexible)]:
         specs += flexible_appendage_channels(app)
     return specs
 
@@ -57,15 +148,15 @@ def _grid_index(modeset, grid: int) -> int:
     return int(np.nonzero(modeset.grid_ids == grid)[0][0])
 
 
-def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatArray]:
+def jointed_sample(mbs: exu.MainSystem, build: JointsBuild, hub: BodyState) -> dict[str, FloatArray]:
     """The channels of :func:`jointed_channels` now; ``hub`` is the central body's state."""
     points: list[tuple[FloatArray, FloatArray, FloatArray]] = []  # (masses (n,), x_I (n, 3), v_I (n, 3))
     bodies: list[tuple[float, FloatArray, FloatArray, FloatArray, FloatArray]] = []  # m, x, v, J_I, omega_I
     out: dict[str, FloatArray] = {}
     elastic = 0.0
     C_IB, omega_I = hub.C_IB, hub.C_IB @ hub.omega_B
-    bodies.append((sc.mass, hub.r_I, hub.v_I, C_IB @ sc.inertia_B @ C_IB.T, omega_I))
-    for app in sc.rigid_appendages:
+    bodies.append((build.mass, hub.r_I, hub.v_I, C_IB @ build.inertia_B @ C_IB.T, omega_I))
+    for app in build.node_rigid:
         arm = C_IB @ app.com_B
         bodies.append((app.mass, hub.r_I + arm, hub.v_I + np.cross(omega_I, arm), C_IB @ app.inertia_cm_B @ C_IB.T,
                        omega_I))
@@ -92,11 +183,11 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
             out[f"grid_{app.name}_{grid}_v_A"] = eta_t @ shapes
             out[f"grid_{app.name}_{grid}_a_A"] = modal_coordinates(mbs, app.modal_node, _ovt.Coordinates_tt) @ shapes
 
-    for app in sc.flexible_appendages:  # on the central body's node, positions and shapes in B
+    for app in build.node_flexible:  # on the central body's node, positions and shapes in B
         flexible_points(app, hub.r_I, hub.v_I, C_IB, omega_I, app.point_masses, app.positions_B, app.shapes_B)
     spring = 0.0
-    for app in sc.jointed:
-        x, v, C_IA, w = _node_state(mbs, app.node, sc.origin_I)
+    for app in build.jointed:
+        x, v, C_IA, w = _node_state(mbs, app.node, build.origin_I)
         if app.flexible:
             flexible_points(app, x, v, C_IA, w, app.points.masses, app.points.positions_A, app.points.shapes_A)
         else:
@@ -121,37 +212,13 @@ def jointed_sample(mbs: exu.MainSystem, sc, hub: BodyState) -> dict[str, FloatAr
         kinetic += 0.5 * float(w @ J_I @ w)
         inertia_I += J_I
     inertia_B = C_IB.T @ inertia_I @ C_IB
-    if sc.gyrostat is not None:  # the wheels' spin: momentum h and energy H^2 / (2 J_s)
+    if build.gyrostat is not None:  # the wheels' spin: momentum h and energy H^2 / (2 J_s)
         t = mbs.systemData.GetTime()
-        momentum += C_IB @ sc.gyrostat.momentum_B(t)
-        kinetic += 0.5 * float(np.sum(sc.gyrostat.momenta(t) ** 2 / sc.gyrostat.spin_inertia))
+        momentum += C_IB @ build.gyrostat.momentum_B(t)
+        kinetic += 0.5 * float(np.sum(build.gyrostat.momenta(t) ** 2 / build.gyrostat.spin_inertia))
     out.update({"angular_momentum_I": momentum, "kinetic_energy": np.array([kinetic]),
                 "elastic_energy": np.array([elastic]), "kinetic_energy_elastic": np.array([elastic_kinetic]),
                 "joint_spring_energy": np.array([spring]),
-                "system_com_G": sc.com_G + C_IB.T @ (com - hub.r_I),
+                "system_com_G": build.com_G + C_IB.T @ (com - hub.r_I),
                 "system_inertia_G": inertia_B[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]})
-    return out
-
-
-def gyrostat_channels(sc) -> list[ChannelSpec]:
-    """Wheel channels of a gyrostat spacecraft."""
-    specs = []  # the angular momentum is the joints build's or the node build's channel
-    for name in sc.gyrostat.names:
-        specs += [ChannelSpec(f"wheel_speed_{name}", 1, "rad/s", "", "rotor speed relative to the body"),
-                  ChannelSpec(f"wheel_torque_{name}", 1, "N m", "", "motor and friction torque on the rotor, held"),
-                  ChannelSpec(f"wheel_momentum_{name}", 1, "N m s", "", "rotor's absolute angular momentum along "
-                              "its axis")]
-    return specs
-
-
-def gyrostat_sample(mbs: exu.MainSystem, sc) -> dict[str, FloatArray]:
-    """The wheel channels of :func:`gyrostat_channels` now."""
-    wheels = sc.gyrostat
-    t = mbs.systemData.GetTime()
-    speeds, momenta, torques = wheels.speeds(mbs, t), wheels.momenta(t), wheels.torques()
-    out: dict[str, FloatArray] = {}
-    for k, name in enumerate(wheels.names):
-        out[f"wheel_speed_{name}"] = np.array([speeds[k]])
-        out[f"wheel_torque_{name}"] = np.array([torques[k]])
-        out[f"wheel_momentum_{name}"] = np.array([momenta[k]])
     return out

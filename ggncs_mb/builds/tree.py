@@ -1,4 +1,9 @@
-"""Output channels of a spacecraft built as a kinematic tree (joints, wheels, momentum, energy).
+"""The tree build: moving rigid appendages and wheels as one ``ObjectKinematicTree`` (minimal
+coordinates), the hub a free base, moving in a frame F that falls with the spacecraft's centre of
+mass C; C's orbit is a point mass under the central gravity, which carries every field force too
+(:func:`ggncs_mb.bodies.held_loads.add_held_load_on_tree`; DESIGN, Multi-body).
+
+Its output channels (joints, wheels, momentum, energy):
 
 All from the tree's link states in the falling frame F (parallel to I, origin at the spacecraft's
 centre of mass C) and C's own state:
@@ -14,18 +19,141 @@ centre of mass C) and C's own state:
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import exudyn as exu
 import numpy as np
 from numpy.typing import NDArray
 
-from .bodies.held_loads import held_loads_power
-from .bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK
-from .bodies.tree_kinematics import link_frames, point_states
-from .environment.perturbations import BodyState
-from .frames.rotation import cross
-from .outputs.appendages import SYSTEM_CHANNELS
-from .outputs.channels import ChannelSpec
+from ..bodies.central_gravity import CentralGravityItems, add_central_gravity
+from ..bodies.held_loads import HeldLoad, acts_on_mass, add_actuator_load, add_held_load_on_tree, held_loads_power
+from ..bodies.joint_control import JointControl
+from ..bodies.kinematic_tree import _BASE_ROTATION_LINK, HUB_LINK, TreeSpacecraft, add_tree_spacecraft
+from ..bodies.tree_kinematics import link_frames, point_states
+from ..environment.perturbations import BodyState
+from ..frames.rotation import cross
+from ..outputs.appendages import SYSTEM_CHANNELS
+from ..outputs.channels import BatchedGroup, ChannelSpec
+from .base import BuildContext, Ports
 
 FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class TreeBuild:
+    """A spacecraft as one kinematic tree (see the module's docstring)."""
+
+    kind: ClassVar[str] = "tree"
+    reads_parts_in_I: ClassVar[bool] = True  # the tree's links are read in I directly
+
+    tree: TreeSpacecraft
+    com_G: FloatArray
+    ports: Ports
+    joint_control: JointControl
+    gravity: CentralGravityItems | None = None
+    origin_I: FloatArray = field(default_factory=lambda: np.zeros(3))
+    C_IE: FloatArray = field(default_factory=lambda: np.eye(3))
+
+    @classmethod
+    def add(cls, ctx: BuildContext, instance, vehicle, hub_mass: float, hub_inertia: FloatArray,
+            hub_com_G: FloatArray, r_I: FloatArray, v_I: FloatArray, C_IB: FloatArray, omega_B: FloatArray
+            ) -> TreeBuild:
+        """Add the spacecraft ``instance`` of ``vehicle`` to ``ctx.mbs`` as a tree and its centre-of-mass
+        point under the central gravity."""
+        assert np.array_equal(ctx.C_IE, np.eye(3))  # reads_parts_in_I: E is not turned with a tree
+        mbs = ctx.mbs
+        tree = add_tree_spacecraft(mbs, vehicle, hub_mass, hub_inertia, hub_com_G, r_I - ctx.origin_I, v_I, C_IB,
+                                   omega_B, instance.name)
+        gravity = None
+        if ctx.gravity_E is not None:
+            gravity = add_central_gravity(mbs, ctx.planet_marker, tree.com_marker, tree.total_mass, ctx.gravity_E)
+            ctx.keep_alive += gravity.keep_alive
+        control = JointControl.from_scenario(tree, instance, ctx.scenario.simulation)
+        tree.origin_I = ctx.origin_I
+        return cls(tree, hub_com_G, Ports(tree.tree, tree.hub_marker, tree.com_marker, None), control, gravity,
+                   ctx.origin_I, ctx.C_IE)
+
+    def __post_init__(self) -> None:
+        self._outputs = TreeOutputs(None, self)
+
+    @property
+    def mass(self) -> float:
+        return self.tree.hub_mass
+
+    @property
+    def inertia_B(self) -> FloatArray:
+        return self.tree.hub_inertia_B
+
+    @property
+    def total_mass(self) -> float:
+        return self.tree.total_mass
+
+    def body_state(self, mbs: exu.MainSystem) -> BodyState:
+        return BodyState(*self.tree.hub_state(mbs), self.total_mass, self.inertia_B)
+
+    def add_held_load(self, mbs: exu.MainSystem, perturbation: Any) -> HeldLoad:
+        return add_held_load_on_tree(mbs, self.tree.com_body, perturbation)
+
+    def add_actuator_load(self, mbs: exu.MainSystem) -> HeldLoad:
+        return add_actuator_load(mbs, self.tree.com_body, None)
+
+    def loads_changed(self, mbs: exu.MainSystem, held: list[HeldLoad]) -> None:
+        """The sums of the held loads (environment and actuators) into the tree."""
+        surface = [load for load in held if not acts_on_mass(load.perturbation)]
+        self.tree.set_held_loads(mbs, sum((load.force_I for load in surface), np.zeros(3)),
+                                 sum((load.torque_B for load in held), np.zeros(3)))
+
+    def controls(self) -> list[Any]:
+        return [self.joint_control]
+
+    def wheel_speeds(self, mbs: exu.MainSystem, t: float) -> dict[str, float]:
+        _, q_t = self.tree.coordinates(mbs)
+        return {j.name: float(q_t[j.coordinate]) for j in self.tree.joints if j.kind == "wheel"}
+
+    def set_wheel_torques(self, mbs: exu.MainSystem, t: float, torques: dict[str, float]) -> None:
+        if torques:
+            self.joint_control.set_avionics_torques(mbs, t, torques)
+
+    @property
+    def mass_changes(self) -> bool:
+        return False  # the scenario refuses propellant on a tree
+
+    def set_propellant(self, mbs: exu.MainSystem, propellant: float) -> None:
+        return None
+
+    def flexible_appendages(self) -> list[Any]:
+        return []
+
+    def moving_joints(self) -> list[str]:
+        return [j.name for j in self.tree.joints if j.kind != "wheel"]
+
+    @property
+    def needs_accelerations(self) -> bool:
+        return False
+
+    def channels(self) -> list[ChannelSpec]:
+        return []
+
+    def sample(self, mbs: exu.MainSystem, state: BodyState) -> dict[str, FloatArray]:
+        return {}
+
+    def batched(self, sc: Any) -> list[BatchedGroup]:
+        return [TreeOutputs(sc, self)]
+
+    def system_inertia_B(self, mbs: exu.MainSystem, state: BodyState) -> FloatArray:
+        """The whole system's inertia about its centre of mass (kg m^2, B) now, from the channels' own sums."""
+        outputs = self._outputs
+        xx, yy, zz, xy, xz, yz = outputs.derive([outputs.capture(mbs, state)])["system_inertia_G"][0]
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+    def nominal_mass_properties(self, mbs: exu.MainSystem) -> tuple[float, FloatArray]:
+        return self.total_mass, self.system_inertia_B(mbs, self.body_state(mbs))
+
+    def gradient_inertia_B(self, mbs: exu.MainSystem, state: BodyState) -> FloatArray:
+        """The pull is on the centre of mass alone, so the torque takes the whole system's inertia
+        about it at the current joint angles."""
+        return self.system_inertia_B(mbs, state)
 
 
 def tree_channels(tree) -> list[ChannelSpec]:
@@ -58,31 +186,31 @@ class TreeOutputs:
     only the tree's coordinates, C's state and the joint references are read; the link states come
     from :mod:`ggncs_mb.bodies.tree_kinematics` for a batch of instants at once."""
 
-    def __init__(self, sc):
-        self.sc = sc
-        tree = sc.tree
+    def __init__(self, sc, build: TreeBuild):
+        self.sc = sc  # the built spacecraft: its held loads
+        self.build = build
+        tree = build.tree
         self.masses = np.array([body.mass for body in tree.links])
         self.inertias = np.array([body.inertia_cm_L for body in tree.links])
 
     def channels(self) -> list[ChannelSpec]:
-        return tree_channels(self.sc.tree)
+        return tree_channels(self.build.tree)
 
     def capture(self, mbs, state: BodyState) -> tuple:
         """(q, q_t, r_C, v_C, C_FR, angle and rate references, joint forces, hub C_IB, P_external)."""
-        sc = self.sc
-        tree = sc.tree
+        tree = self.build.tree
         q, q_t = tree.coordinates(mbs)
         r_C, v_C = tree.com_state(mbs)
         position_reference, velocity_reference = tree.references()
         force = tree.joint_force if tree.joint_force.size else np.zeros(tree.n_coordinates)
-        p_external = held_loads_power(sc, state.v_I, state.omega_B, state.C_IB, v_C)
+        p_external = (held_loads_power(self.sc, state.v_I, state.omega_B, state.C_IB, v_C) if self.sc is not None
+                      else 0.0)  # None: the build's own mass properties, no loads
         return (q, q_t, r_C, v_C, tree.base_rotation, position_reference, velocity_reference, force, state.r_I,
                 state.C_IB, p_external)
 
     def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
         """The tree channels at the captured instants, each (K, width)."""
-        sc = self.sc
-        tree = sc.tree
+        tree = self.build.tree
         count = len(captures)
         q, q_t, r_C, v_C, base, reference, rate_reference, force, r_hub, C_IB, p_external = (
             np.array(column) for column in zip(*captures, strict=True))
@@ -117,7 +245,7 @@ class TreeOutputs:
                "kinetic_energy": kinetic + 0.5 * tree.total_mass * np.einsum("ki,ki->k", v_C, v_C),
                "kinetic_energy_about_com": kinetic, "joint_spring_energy": spring,
                "power_external": p_external, "power_joints": power_joints,
-               "system_com_G": sc.com_G + np.einsum("kij,kj->ki", C_BI, com - origin_F),
+               "system_com_G": self.build.com_G + np.einsum("kij,kj->ki", C_BI, com - origin_F),
                "system_inertia_G": inertia_B[:, [0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]}
         hub_omega_F = frames[HUB_LINK][2]
         for joint in tree.joints:

@@ -1,0 +1,139 @@
+"""The protocol of a spacecraft build: what it adds to the exudyn system, its ports, its channels,
+its mass properties and how gravity and the field forces reach its parts.
+
+A build object is made by its class's ``add`` (one spacecraft into ``ctx.mbs``) and carries all it
+needs afterwards; the rest of the code (assembly, simulation, outputs, validation, the CLI) asks it
+through the methods below instead of testing which build it is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Protocol
+
+import exudyn as exu
+import numpy as np
+from numpy.typing import NDArray
+
+from ..bodies.held_loads import HeldLoad
+from ..environment.perturbations import BodyState
+from ..outputs.channels import BatchedGroup, ChannelSpec
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Ports:
+    """The exudyn markers a link or a load can attach to, by name.
+
+    ``body``: the central body's exudyn body number (a tree: the ``ObjectKinematicTree``);
+    ``body_marker``: a rigid-body marker on the central body at its centre of mass (a force and a
+    torque act there; a 6-axis spring-damper joins two of them); ``com_marker``: a position marker
+    at the spacecraft's centre of mass (node and joints builds: the undeformed one, fixed in the
+    central body; tree: the centre-of-mass point that carries the orbit); ``node``: the central
+    body's rigid-body node (None in a tree, whose coordinates are the tree's)."""
+
+    body: int
+    body_marker: int
+    com_marker: int
+    node: int | None = None
+
+    def marker(self, name: str) -> int:
+        """A port by its name: 'body' (the rigid-body marker) or 'com'."""
+        markers = {"body": self.body_marker, "com": self.com_marker}
+        if name not in markers:
+            raise KeyError(f"no port {name!r} (ports: {', '.join(markers)})")
+        return markers[name]
+
+
+@dataclass
+class BuildContext:
+    """What every build is given: the system, the planet's ground and gravity (in exudyn's frame E),
+    the node type of the solver and where E is (r_I = origin_I + C_IE r_E)."""
+
+    mbs: exu.MainSystem
+    scenario: Any
+    planet_ground: int
+    planet_marker: int
+    gravity_E: Any  # PointMassGravity | ZonalGravity | None, its pole in E
+    node_type: exu.NodeType
+    origin_I: FloatArray
+    C_IE: FloatArray
+    keep_alive: list[Any] = field(default_factory=list)
+
+
+class SpacecraftBuild(Protocol):
+    """One spacecraft as exudyn holds it (:mod:`ggncs_mb.builds`)."""
+
+    kind: ClassVar[str]
+    reads_parts_in_I: ClassVar[bool]  # whether exudyn's frame E must be I's axes (no turned frame)
+    ports: Ports
+    mass: float  # the central body's mass (kg; a burn changes it)
+    inertia_B: FloatArray  # the central body's inertia about its centre of mass (kg m^2, B)
+    com_G: FloatArray  # the central body's centre of mass in G (m)
+    origin_I: FloatArray
+    C_IE: FloatArray
+
+    @property
+    def total_mass(self) -> float: ...
+
+    def body_state(self, mbs: exu.MainSystem) -> BodyState:
+        """The central body's state in I now (its mass: the whole spacecraft's, which field forces pull)."""
+
+    # --- loads ---------------------------------------------------------------------------------------
+    def add_held_load(self, mbs: exu.MainSystem, perturbation: Any) -> HeldLoad:
+        """A held environment or applied load, placed where this build's field forces act."""
+
+    def add_actuator_load(self, mbs: exu.MainSystem) -> HeldLoad:
+        """The avionics' force and torque, held between their updates."""
+
+    def loads_changed(self, mbs: exu.MainSystem, held: list[HeldLoad]) -> None:
+        """Called after held loads were set (a tree sums them into its own loads)."""
+
+    def controls(self) -> list[Any]:
+        """Blocks the run updates at their own instants (``update_times(duration)``, ``apply(mbs, t)``)."""
+
+    def wheel_speeds(self, mbs: exu.MainSystem, t: float) -> dict[str, float]:
+        """Wheel speeds relative to the body (rad/s), by wheel name."""
+
+    def set_wheel_torques(self, mbs: exu.MainSystem, t: float, torques: dict[str, float]) -> None:
+        """The avionics' wheel motor torques (N m)."""
+
+    def set_propellant(self, mbs: exu.MainSystem, propellant: float) -> None:
+        """The propellant left (kg): the central body's mass and inertia, and its gravity."""
+
+    @property
+    def mass_changes(self) -> bool:
+        """Whether the mass may change during the run (a propellant tank)."""
+
+    # --- outputs and mass properties -------------------------------------------------------------------
+    def channels(self) -> list[ChannelSpec]:
+        """The build's channels read at once (:meth:`sample`)."""
+
+    def sample(self, mbs: exu.MainSystem, state: BodyState) -> dict[str, FloatArray]: ...
+
+    def batched(self, sc: Any) -> list[BatchedGroup]:
+        """The build's channel groups derived per batch (``sc``: the built spacecraft, for its loads)."""
+
+    def nominal_mass_properties(self, mbs: exu.MainSystem) -> tuple[float, FloatArray]:
+        """Mass (kg) and inertia about the system's centre of mass (kg m^2, B) as built."""
+
+    def gradient_inertia_B(self, mbs: exu.MainSystem, state: BodyState) -> FloatArray:
+        """The inertia (kg m^2, B) the gravity-gradient torque takes."""
+
+    def flexible_appendages(self) -> list[Any]:
+        """Every flexible appendage, wherever it is attached."""
+
+    def moving_joints(self) -> list[str]:
+        """The names of the appendages on moving joints (their ``joint_angle_<name>`` channels)."""
+
+    @property
+    def needs_accelerations(self) -> bool:
+        """Whether a channel reads accelerations (chosen grids of a flexible appendage)."""
+
+
+def spin_inertia(gyrostat: Any) -> FloatArray:
+    """The gyrostat wheels' spin inertia J_s a a^T (kg m^2, B), which their rigid parts leave out."""
+    if gyrostat is None:
+        return np.zeros((3, 3))
+    return np.einsum("k,ki,kj->ij", gyrostat.spin_inertia, gyrostat.axes_B, gyrostat.axes_B)

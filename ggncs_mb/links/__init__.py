@@ -1,0 +1,28 @@
+"""Links between spacecraft: blocks of their own kind that join two spacecraft ports.
+
+A system is spacecraft plus links. A link kind is one module here with a class following
+:class:`~.base.Link` (attach to two ports, add its exudyn items, its channels, switched on and off
+at events), registered in :data:`LINKS` under the key a scenario names it by. No link kind ships
+yet; the docking links (a 6-axis spring-damper switched on at capture, a rigid joint activated at an
+event) are the next to come.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .base import BuiltLink, Link, LinkSpec, PortRef, add_links
+
+# link kind -> "module:class" (imported when first used)
+LINKS: dict[str, str] = {}
+
+
+def link_class(kind: str) -> type:
+    """The class of the link registered as ``kind``."""
+    if kind not in LINKS:
+        raise KeyError(f"no link kind {kind!r} (kinds: {', '.join(sorted(LINKS)) or 'none registered'})")
+    module, _, name = LINKS[kind].partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+__all__ = ["LINKS", "BuiltLink", "Link", "LinkSpec", "PortRef", "add_links", "link_class"]
