@@ -45,7 +45,8 @@ def _load_results(path: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     scenario, text = _load(args.scenario, args.allow_user_code)
-    from .runner import OutputPathError, ResultsTooLargeError, file_stem, run_scenario
+    from .pipeline import run_scenario
+    from .runner import OutputPathError, ResultsTooLargeError, file_stem
     from .scenario.instantiate_avionics import AvionicsBuildError
     from .simulation import SimulationError
 

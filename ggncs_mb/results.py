@@ -30,6 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .outputs.channels import ChannelSpec
+from .outputs.models import METADATA_KEY as MODELS_KEY
+from .outputs.models import CentralBodyModels
+from .outputs.models import restore as restore_models
 
 if TYPE_CHECKING:
     from .scenario.schema import Scenario
@@ -235,6 +238,16 @@ class Results:
         from .scenario.loader import parse_scenario
 
         return parse_scenario(str(self.metadata["scenario_toml"]), source=f"{self.path}:scenario_toml")
+
+    def models(self) -> CentralBodyModels:
+        """The epoch, central body, rotation and gravity the run used, from the values it stored
+        (:mod:`ggncs_mb.outputs.models`); a file written without them rebuilds them from its scenario
+        through :func:`ggncs_mb.scenario.instantiate.central_body_models`."""
+        if MODELS_KEY in self.metadata:
+            return restore_models(str(self.metadata[MODELS_KEY]))
+        from .scenario.instantiate import central_body_models
+
+        return central_body_models(self.scenario())
 
     def export_csv(self, path: str | Path, keys: list[str]) -> Path:
         """Write time and the channels 'spacecraft/channel' (one column per component) to CSV."""

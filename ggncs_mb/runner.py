@@ -1,4 +1,5 @@
-"""Scenario in, results file (and plots, CSV) out: the whole pipeline of ``ggncs run``."""
+"""Scenario in, results file out: build, run and write (``ggncs run`` adds the plots and CSV from the
+file, :mod:`ggncs_mb.pipeline`; nothing here imports post/)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,10 @@ import exudyn as exu
 
 from . import __version__
 from .assembly import build
-from .results import Results, ResultsWriter
+from .outputs.models import METADATA_KEY as MODELS_KEY
+from .outputs.models import CentralBodyModels
+from .outputs.models import record as record_models
+from .results import ResultsWriter
 from .scenario.loader import scenario_to_toml
 from .scenario.schema import Scenario
 from .simulation import RunSummary, Simulation
@@ -71,10 +75,10 @@ def check_output_dir(out_dir: str | Path, stem: str) -> None:
         raise OutputPathError(f"{stem}: too long for a file name")
 
 
-def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | None = None,
-                 progress: bool | str = False, plots: bool = True, keep_failed: bool = False) -> RunOutcome:
-    """Build and run ``scenario``, writing ``out_dir/<name>.h5`` and its plots and CSV (``<name>``:
-    :func:`file_stem` of the scenario name).
+def run_to_results(scenario: Scenario, out_dir: str | Path, scenario_text: str | None = None,
+                   progress: bool | str = False, keep_failed: bool = False) -> RunOutcome:
+    """Build and run ``scenario``, writing ``out_dir/<name>.h5`` (``<name>``: :func:`file_stem` of the
+    scenario name); the plots and CSV are :func:`ggncs_mb.pipeline.run_scenario`'s, from the file.
 
     ``scenario_text`` is stored in the results as given (the file's own text, comments kept);
     without it the scenario is written back to TOML. ``progress``: see :meth:`Simulation.run`
@@ -97,6 +101,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
         "solver": scenario.simulation.solver,
         "ggncs_mb_version": __version__,
         "exudyn_version": exu.__version__,
+        MODELS_KEY: record_models(CentralBodyModels(built.epoch, built.planet, built.rotation, built.gravity)),
     }
     sc_attrs = {sc.name: {"mass_kg": sc.mass, "inertia_B_kg_m2": sc.inertia_B} for sc in built.spacecraft}
     channels = simulation.channels()
@@ -123,15 +128,4 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, scenario_text: str | N
                 except OSError:
                     break
         raise
-    path = writer.close(summary.status)
-    outcome = RunOutcome(summary, path)
-    if summary.samples > 1 and (plots or scenario.outputs.csv_channels):
-        results = Results.load(path)
-        if plots and scenario.outputs.plots:
-            from .post.plots import make_plots
-
-            outcome.plot_paths = make_plots(results, out_dir, list(scenario.outputs.plots),
-                                            skipped=outcome.plots_skipped)
-        if scenario.outputs.csv_channels:
-            outcome.csv_path = results.export_csv(out_dir / f"{stem}.csv", list(scenario.outputs.csv_channels))
-    return outcome
+    return RunOutcome(summary, writer.close(summary.status))

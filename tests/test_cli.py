@@ -147,7 +147,7 @@ def test_every_scenario_checks(capsys):
 
 def test_perturbed_scenario_runs_with_its_plots(tmp_path):
     # the shipped leo_perturbed scenario, shortened to 2 h: every channel and plot it asks for
-    from ggncs_mb.runner import run_scenario
+    from ggncs_mb.pipeline import run_scenario
     from ggncs_mb.scenario import load_scenario
 
     scenario = load_scenario(ROOT / "scenarios" / "leo_perturbed.toml")
@@ -426,7 +426,7 @@ def test_progress_lines_when_stderr_is_not_a_terminal(tmp_path):
 
 
 def test_the_python_api_prints_no_progress_by_default(tmp_path, capfd):
-    from ggncs_mb.runner import run_scenario
+    from ggncs_mb.pipeline import run_scenario
     from tests.helpers import make_scenario
 
     run_scenario(make_scenario(simulation={"duration_s": 600.0, "output_step_s": 10.0}), tmp_path, plots=False)

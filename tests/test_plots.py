@@ -67,7 +67,7 @@ def shortened(path: Path, steps: int = 4, default_plots: bool = False) -> dict:
 
 
 def run_and_plot(tmp_path: Path, data: dict, base_dir: Path, capsys) -> tuple[Results, str]:
-    from ggncs_mb.runner import run_scenario
+    from ggncs_mb.pipeline import run_scenario
 
     scenario = scenario_from_dict(data)
     scenario._base_dir = base_dir
@@ -121,7 +121,7 @@ def test_default_plot_list_skips_what_has_no_data(stem, skipped, tmp_path, figur
 
 def test_only_refuses_a_plot_without_data(tmp_path, capsys):
     """--only names a plot the results have no data for: exit 2 with the reason, no traceback."""
-    from ggncs_mb.runner import run_scenario
+    from ggncs_mb.pipeline import run_scenario
 
     path = ROOT / "scenarios" / "flexible_satellite.toml"
     scenario = scenario_from_dict(shortened(path))
@@ -260,7 +260,7 @@ def test_plot_of_results_whose_stored_scenario_does_not_load(tmp_path, capsys):
     refuses (here an unknown key) is an exit 2 naming the results file and the field, no traceback."""
     import h5py
 
-    from ggncs_mb.runner import run_scenario
+    from ggncs_mb.pipeline import run_scenario
 
     outcome = run_scenario(scenario_from_dict(spinning_satellite(100.0)), tmp_path, progress=False, plots=False)
     with h5py.File(outcome.results_path, "a") as f:

@@ -15,9 +15,9 @@ import pytest
 from ggncs_mb import __version__
 from ggncs_mb.assembly import build
 from ggncs_mb.environment.planets import EARTH
+from ggncs_mb.pipeline import run_scenario
 from ggncs_mb.post.orbit import ground_track, orbital_energy, split_longitude
 from ggncs_mb.results import ChannelSpec, MemoryRecorder, Results, ResultsWriter
-from ggncs_mb.runner import run_scenario
 from ggncs_mb.simulation import Simulation
 from tests.helpers import make_scenario
 

@@ -47,7 +47,7 @@ from ..flexible.point_masses import PointMasses, point_masses
 from ..frames.rotation import cross3
 from ..scenario.schema import JointSection
 from .appendages import add_ffrf_body, joint_rotation, mass_centre_marker
-from .kinematic_tree import drive_reference
+from .drive_profile import drive_reference
 
 _ovt = exu.OutputVariableType
 

@@ -51,6 +51,7 @@ from exudyn.utilities import (
 from ..frames.rotation import cross3
 from ..scenario.schema import DriveSection, VehicleDefinition, WheelSection
 from .appendages import inertia_about_point, joint_rotation
+from .drive_profile import drive_reference
 
 HUB_LINK = 5
 _BASE_ROTATION_LINK = 3
@@ -78,22 +79,6 @@ class TreeJoint:
         if self.drive is None:
             return self.rest_angle, 0.0
         return drive_reference(self.drive, self.initial_angle, t)
-
-
-def drive_reference(drive: DriveSection, initial_angle: float, t: float) -> tuple[float, float]:
-    """(angle rad, rate rad/s) a drive commands at t, starting from the joint's ``initial_angle``."""
-    if drive.mode == "rate":
-        rate = np.radians(drive.rate_deg_s)
-        return initial_angle + rate * t, float(rate)
-    times, angles = np.array(drive.profile_s_deg, dtype=float).T
-    angles = np.radians(angles)
-    if t <= times[0] or len(times) == 1:
-        return float(angles[0] if t >= times[0] else initial_angle), 0.0
-    if t >= times[-1]:
-        return float(angles[-1]), 0.0
-    k = int(np.searchsorted(times, t, side="right")) - 1
-    rate = (angles[k + 1] - angles[k]) / (times[k + 1] - times[k])
-    return float(angles[k] + rate * (t - times[k])), float(rate)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import Results
-from ..scenario.instantiate import make_epoch, make_gravity, make_planet, make_planet_rotation
 from .attitude import rotational_kinetic_energy
 from .figure_files import save_figure
 from .gnc_figures import plot_pointing
@@ -64,9 +63,8 @@ def continuous_quaternions(q: np.ndarray) -> np.ndarray:
 
 
 def plot_ground_track(results: Results, path: Path) -> Path:
-    scenario = results.scenario()
-    planet = make_planet(scenario)
-    rotation = make_planet_rotation(scenario, make_epoch(scenario))
+    models = results.models()
+    planet, rotation = models.planet, models.rotation
     fig, ax = plt.subplots(figsize=(11, 5.8))
     if planet.name == "earth":
         for ring in world_outline_rings():
@@ -86,7 +84,7 @@ def plot_ground_track(results: Results, path: Path) -> Path:
 
 
 def plot_orbital_elements(results: Results, path: Path) -> Path:
-    planet = make_planet(results.scenario())
+    planet = results.models().planet
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     t, t_label = time_axis(results.time)
     for name in _with(results, "position_I", "velocity_I"):
@@ -109,7 +107,7 @@ def plot_orbital_elements(results: Results, path: Path) -> Path:
 
 
 def plot_energy(results: Results, path: Path) -> Path:
-    gravity = make_gravity(results.scenario())
+    gravity = results.models().gravity
     fig, ax = plt.subplots(figsize=(9, 4.5))
     t, t_label = time_axis(results.time)
     for name in _with(results, "position_I", "velocity_I"):
@@ -161,13 +159,13 @@ def plot_attitude(results: Results, path: Path) -> Path:
 def plot_altitude(results: Results, path: Path) -> Path:
     """Geodetic altitude and its orbit-by-orbit mean (the decay), against time."""
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    planet = make_planet(results.scenario())
+    planet = results.models().planet
     t, t_label = time_axis(results.time)
     for name in _with(results, "position_I"):
         if "altitude" in results.channels[name]:
             altitude = results[f"{name}/altitude"][:, 0]
         else:
-            rotation = make_planet_rotation(results.scenario())
+            rotation = results.models().rotation
             altitude = ground_track(results.time, results[f"{name}/position_I"], rotation, planet).altitude
         ax.plot(t, altitude / 1e3, lw=0.6, label=f"{name}")
         r = np.linalg.norm(results[f"{name}/position_I"], axis=1)
@@ -306,7 +304,7 @@ def drive_references(results: Results, name: str, t: np.ndarray) -> dict[str, tu
     """(angle rad, rate rad/s) histories each driven joint of spacecraft ``name`` is commanded to
     follow (the drive's profile, evaluated at the output times; the drive holds it over its
     update interval)."""
-    from ..bodies.kinematic_tree import drive_reference
+    from ..bodies.drive_profile import drive_reference
 
     scenario = results.scenario()
     instance = next((sc for sc in scenario.spacecraft if sc.name == name), None)
@@ -358,7 +356,7 @@ def plot_joints(results: Results, path: Path) -> Path:
 
 
 def _orbit_missing(results: Results) -> str | None:
-    if results.scenario().environment.gravity.model == "none":
+    if results.models().gravity is None:
         return "environment.gravity.model is 'none': a free-floating system has no orbit"
     if not _with(results, "position_I", "velocity_I"):
         return "no position_I/velocity_I channels"

@@ -53,6 +53,17 @@ def make_planet(scenario: Scenario) -> Planet:
     return scenario.central_body.planet()
 
 
+def central_body_models(scenario: Scenario):
+    """The epoch, central body, its rotation and central gravity of ``scenario``
+    (:class:`ggncs_mb.outputs.models.CentralBodyModels`): what a run records of them in its results."""
+    from ..outputs.models import CentralBodyModels
+
+    epoch = make_epoch(scenario)
+    rotation = make_planet_rotation(scenario, epoch)
+    gravity = make_gravity(scenario, rotation, scenario.base_dir)
+    return CentralBodyModels(epoch, make_planet(scenario), rotation, gravity)
+
+
 def make_planet_rotation(scenario: Scenario, epoch: Epoch | None = None) -> PlanetRotation:
     epoch = epoch or make_epoch(scenario)
     planet = make_planet(scenario)
