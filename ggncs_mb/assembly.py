@@ -49,7 +49,8 @@ from .scenario.schema import Scenario
 @dataclass
 class BuiltSpacecraft:
     """One spacecraft in the system: its build (what exudyn holds, :mod:`ggncs_mb.builds`), the held
-    loads on it and its avionics. Everything build-specific is asked of ``build``."""
+    loads on it and its avionics. Everything build-specific is asked of ``build`` (where exudyn's
+    frame is, ``build.origin_I`` and ``build.C_IE``: :func:`exudyn_origin_I`, :func:`exudyn_frame_C_IE`)."""
 
     name: str
     build: SpacecraftBuild
@@ -69,23 +70,8 @@ class BuiltSpacecraft:
         return self.build.inertia_B
 
     @property
-    def com_G(self) -> np.ndarray:
-        """The central body's centre of mass in G (m)."""
-        return self.build.com_G
-
-    @property
     def total_mass(self) -> float:
         return self.build.total_mass
-
-    @property
-    def origin_I(self) -> np.ndarray:
-        """Where exudyn's origin is in I (:func:`exudyn_origin_I`)."""
-        return self.build.origin_I
-
-    @property
-    def C_IE(self) -> np.ndarray:
-        """How exudyn's frame is turned from I (:func:`exudyn_frame_C_IE`)."""
-        return self.build.C_IE
 
     def loads(self) -> list[HeldLoad]:
         """The held loads and the actuators' load."""
@@ -174,7 +160,7 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
         vehicle = scenario.vehicle_of(instance)
         if _has_avionics(vehicle, instance):
             mass, inertia_B = nominal_mass_properties(mbs, sc)
-            sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.com_G, planet.gm,
+            sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.build.com_G, planet.gm,
                                         onboard_sun(epoch, planet), gravity)
     built = BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
                         ephemeris, probe, ctx.keep_alive, built_links)

@@ -122,7 +122,7 @@ def test_exudyn_symbolic_force_equals_the_model():
     stiffness = [mass, 0.0, 0.0]
     # exudyn's frame E may be turned from I (rotation-vector nodes: assembly.exudyn_frame_C_IE): the function
     # takes and returns E components
-    C_IE = built.spacecraft[0].C_IE
+    C_IE = built.spacecraft[0].build.C_IE
     force_E = np.array(symbolic.Evaluate(built.mbs, 0.0, 0, list(C_IE.T @ r), [0.0] * 3, stiffness, [0.0] * 3,
                                          [0.0] * 3))
     np.testing.assert_allclose(C_IE @ force_E, -mass * built.gravity.perturbation(r), rtol=1e-12)

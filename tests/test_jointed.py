@@ -164,7 +164,7 @@ def test_a_jointed_spacecraft_in_orbit_reports_inertial_positions():
     data["simulation"]["output_step_s"] = 1.0
     scenario = scenario_from_dict(data)
     built, rec = run_in_memory(scenario)
-    assert np.linalg.norm(built.spacecraft[0].origin_I) > 6.9e6  # the origin did move
+    assert np.linalg.norm(built.spacecraft[0].build.origin_I) > 6.9e6  # the origin did move
     mu, radius = built.planet.gm, 7.0e6
     n = np.sqrt(mu / radius**3)
     expected = radius * np.column_stack([np.cos(n * rec.t), np.sin(n * rec.t), np.zeros_like(rec.t)])

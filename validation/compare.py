@@ -209,7 +209,7 @@ def exudyn_mass_matrix(built) -> np.ndarray:
     if sc.build.ports.node is not None:  # the central body's position coordinates from exudyn's turned frame E to I
         start = int(built.mbs.GetNodeODE2Index(sc.build.ports.node))
         T = np.eye(matrix.shape[0])
-        T[start:start + 3, start:start + 3] = np.asarray(sc.C_IE).T  # dq_E = C_EI dq_I
+        T[start:start + 3, start:start + 3] = np.asarray(sc.build.C_IE).T  # dq_E = C_EI dq_I
         matrix = T.T @ matrix @ T
     return matrix
 
