@@ -7,14 +7,12 @@ load and pointing channels at the output instants.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 from numpy.typing import NDArray
 
-from .avionics.ports import TargetTruth, Truth
-from .avionics.relative_navigation import relative_state_L
-from .avionics.sensors import (
+from ..avionics.ports import TargetTruth, Truth
+from ..avionics.relative_navigation import relative_state_L
+from ..avionics.sensors import (
     Accelerometer,
     GpsReceiver,
     Gyro,
@@ -24,10 +22,10 @@ from .avionics.sensors import (
     StarTracker,
     SunSensor,
 )
-from .environment.perturbations import BodyState, EnvironmentContext
-from .environment.radiation import eclipse_factor
-from .frames.quaternion import matrix_to_quat, quat_error_angle
-from .results import ChannelSpec
+from ..environment.perturbations import BodyState, EnvironmentContext
+from ..environment.radiation import eclipse_factor
+from ..frames.quaternion import matrix_to_quat, quat_error_angle
+from .channels import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -46,11 +44,12 @@ _SENSOR_CHANNELS = {
 }
 
 
-def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState,
-               state_of: Callable[[str], BodyState] | None = None) -> Truth:
+def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
     """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun
-    and the magnetic field only when a block due now reads them; the other spacecraft its relative
-    sensors and navigation look at, through ``state_of(name)``, likewise)."""
+    and the magnetic field only when a block due now reads them).
+
+    ``built`` is the whole system: another spacecraft's true state is ``other.state(built.mbs)``
+    for ``other`` in ``built.spacecraft`` (what relative sensors read: :func:`target_truths`)."""
     needs_sun, needs_field = sc.avionics.environment_needs(ctx.t)
     sun_I = None
     illumination = 1.0
@@ -67,25 +66,18 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState,
                   np.zeros(3))
     if sc.actuator_load is not None:
         force_I = force_I + sc.actuator_load.force_I
-    speeds = {}
-    if sc.tree is not None:
-        _, q_t = sc.tree.coordinates(built.mbs)
-        speeds = {j.name: float(q_t[j.coordinate]) for j in sc.tree.joints if j.kind == "wheel"}
-    elif sc.gyrostat is not None:
-        speeds = dict(zip(sc.gyrostat.names, sc.gyrostat.speeds(built.mbs, ctx.t).tolist(), strict=True))
+    speeds = sc.build.wheel_speeds(built.mbs, ctx.t)
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
                  state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
-                 built.planet.equatorial_radius, speeds, sc.total_mass, target_truths(sc, ctx.t, state_of))
+                 built.planet.equatorial_radius, speeds, sc.total_mass, target_truths(built, sc, ctx.t))
 
 
-def target_truths(sc, t: float, state_of: Callable[[str], BodyState] | None) -> dict[str, TargetTruth]:
+def target_truths(built, sc, t: float) -> dict[str, TargetTruth]:
     """The true states of the spacecraft that ``sc``'s avionics look at now (relative sensors due,
     the relative navigation's target at a GNC cycle), by name."""
-    if state_of is None:
-        return {}
     out = {}
     for name in sc.avionics.targets_needed(t):
-        s = state_of(name)
+        s = next(other for other in built.spacecraft if other.name == name).state(built.mbs)
         out[name] = TargetTruth(s.r_I, s.v_I, matrix_to_quat(s.C_IB), s.C_IB, s.omega_B)
     return out
 
