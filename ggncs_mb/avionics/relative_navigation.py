@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dpotrf, dpotrs
 
 from ..frames.rotation import cross3
-from .navigation import _accel, _gradient
+from .navigation import OrbitFilter, _accel, _gradient
 from .ports import Measurement
 
 FloatArray = NDArray[np.float64]
@@ -475,28 +475,7 @@ def _spd_solve(S: FloatArray, B: FloatArray) -> FloatArray:
     return x
 
 
-def _rk4(x: list[float], h: float, mu: float, k: float, px: float, py: float, pz: float,
-         f: tuple[float, ...]) -> list[float]:
-    """One classical Runge-Kutta step of an orbit [r, v] (plain floats) under gravity and f."""
-    r0x, r0y, r0z, v0x, v0y, v0z = x
-    fx, fy, fz = f
-    a1 = _accel(r0x, r0y, r0z, mu, k, px, py, pz, fx, fy, fz)
-    hh = 0.5 * h
-    a2 = _accel(r0x + hh * v0x, r0y + hh * v0y, r0z + hh * v0z, mu, k, px, py, pz, fx, fy, fz)
-    v2 = (v0x + hh * a1[0], v0y + hh * a1[1], v0z + hh * a1[2])
-    a3 = _accel(r0x + hh * v2[0], r0y + hh * v2[1], r0z + hh * v2[2], mu, k, px, py, pz, fx, fy, fz)
-    v3 = (v0x + hh * a2[0], v0y + hh * a2[1], v0z + hh * a2[2])
-    a4 = _accel(r0x + h * v3[0], r0y + h * v3[1], r0z + h * v3[2], mu, k, px, py, pz, fx, fy, fz)
-    v4 = (v0x + h * a3[0], v0y + h * a3[1], v0z + h * a3[2])
-    h6 = h / 6.0
-    return [
-        r0x + h6 * (v0x + 2.0 * v2[0] + 2.0 * v3[0] + v4[0]),
-        r0y + h6 * (v0y + 2.0 * v2[1] + 2.0 * v3[1] + v4[1]),
-        r0z + h6 * (v0z + 2.0 * v2[2] + 2.0 * v3[2] + v4[2]),
-        v0x + h6 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]),
-        v0y + h6 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]),
-        v0z + h6 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]),
-    ]
+_rk4 = OrbitFilter._rk4  # one classical Runge-Kutta step of an orbit [r, v] in plain floats
 
 
 # ---------------------------------------------------------------------------------------------------

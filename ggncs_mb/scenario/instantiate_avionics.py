@@ -348,10 +348,8 @@ def _orbit_filter_factory(nav: Any, gps: Any, accelerometer: Any, config: GncCon
     unmodelled-acceleration noise)."""
     settings = nav.orbit_filter
     vrw = accelerometer.velocity_random_walk_m_s_rt_s if accelerometer is not None else 0.0
-    j2 = radius = 0.0
-    pole_I = (0.0, 0.0, 1.0)
-    if isinstance(gravity, ZonalGravity):
-        j2, radius, pole_I = float(gravity.zonal_j.get(2, 0.0)), gravity.radius, gravity.pole_I
+    model = onboard_gravity(config.mu, gravity)
+    j2, radius, pole_I = model.j2, model.radius, model.pole_I
 
     def make(r_I: np.ndarray, v_I: np.ndarray, t: float) -> Any:
         return OrbitFilter(r_I, v_I, sigma_r=settings.initial_position_sigma_m,
