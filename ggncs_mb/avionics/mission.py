@@ -4,8 +4,13 @@ A mode names a guidance law and whether momentum dumping runs. An event switches
 time (``at_s``), or when a quantity the GNC computes has stayed below (or above) a threshold for
 ``hold_s`` seconds, optionally only from a given mode. Quantities: ``time_s``,
 ``attitude_error_deg`` (estimated attitude against the reference), ``rate_deg_s`` (estimated
-body rate magnitude), ``wheel_momentum_N_m_s`` (magnitude of the wheels' momentum) and
-``mode_time_s`` (time in the current mode).
+body rate magnitude), ``wheel_momentum_N_m_s`` (magnitude of the wheels' momentum),
+``mode_time_s`` (time in the current mode) and, for a chaser with relative navigation,
+``range_m`` (estimated distance to the target), ``range_rate_m_s``, ``relative_speed_m_s``
+(magnitude of the estimated relative velocity in the target's LVLH frame), ``position_error_m`` and
+``velocity_error_m_s`` (estimated relative state against the translational reference) and
+``phase_complete`` (1 once the mode's translational guidance has finished, else 0: an event on it
+gives ``above = 0.5``).
 """
 
 from __future__ import annotations
@@ -13,7 +18,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-QUANTITIES = ("time_s", "mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s")
+QUANTITIES = ("time_s", "mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s",
+              "range_m", "range_rate_m_s", "relative_speed_m_s", "position_error_m", "velocity_error_m_s",
+              "phase_complete")
 
 
 @dataclass
