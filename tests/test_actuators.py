@@ -7,6 +7,7 @@ pulse-width modulation, the rocket engineer's mass flow F / (Isp g0), and m x B.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -137,3 +138,41 @@ def test_propellant_flows_at_thrust_over_isp_g0():
         thrusters.apply(0.01 * k, Commands(force_B=np.array([50.0, 0, 0])), truth())
     expected = 1.0 - 2 * 10.0 / (220.0 * STANDARD_GRAVITY) * 1.0
     assert thrusters.propellant_mass == pytest.approx(expected, rel=1e-12)
+
+
+def six_dof_thrusters(**kwargs):
+    """Twelve thrusters: for each B axis and sign, two pushing along it, 0.5 m either side of the
+    centre of mass along the next axis (both: pure force; one: force and torque)."""
+    specs = []
+    for i in range(3):
+        j = (i + 1) % 3
+        for sign in (1.0, -1.0):
+            for offset in (0.5, -0.5):
+                position, direction = np.zeros(3), np.zeros(3)
+                position[j], direction[i] = offset, sign
+                position[i] = -sign * 0.6
+                specs.append(ThrusterSpec(position, direction))
+    settings = dict(period_s=1.0, pwm_resolution_s=0.01, thrust=1.0, specific_impulse_s=220.0,
+                    minimum_impulse_bit=0.0, thrusters=specs) | kwargs
+    return Thrusters("rcs", **settings)
+
+
+def test_proportional_thrusters_give_force_and_torque_together_and_count_their_delta_v():
+    thrusters = six_dof_thrusters(modulation="proportional")
+    command = Commands(force_B=np.array([0.3, -0.2, 0.1]), torque_B=np.array([0.01, -0.02, 0.03]))
+    mass = 250.0
+    for k in range(11):  # ten whole periods, each update at a period's start
+        out = thrusters.apply(float(k), command, dataclasses.replace(truth(), mass=mass))
+        # within the thrust bounds the allocation is exact (bounded least squares, residual ~1e-12)
+        np.testing.assert_allclose(out.force_B, command.force_B, atol=1e-9)
+        np.testing.assert_allclose(out.torque_B, command.torque_B, atol=1e-9)
+    # |F| / m over the ten periods the force was held
+    assert thrusters.delta_v == pytest.approx(np.linalg.norm(command.force_B) / mass * 10.0, rel=1e-9)
+
+
+def test_pwm_thrusters_count_the_delta_v_of_their_pulses():
+    thrusters = pair_of_thrusters()
+    mass = 100.0
+    for k in range(101):  # 6 N mean over the 1 s period: pulses of 0.3 s of both thrusters (20 N)
+        thrusters.apply(0.01 * k, Commands(force_B=np.array([6.0, 0, 0])), dataclasses.replace(truth(), mass=mass))
+    assert thrusters.delta_v == pytest.approx(6.0 / mass * 1.0, rel=1e-12)

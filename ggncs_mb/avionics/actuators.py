@@ -221,6 +221,13 @@ class Thrusters:
     from the period's start for its on-time, so the run updates this block every
     ``pwm_resolution_s``. Propellant flows at thrust / (Isp g0) while a thruster is on.
     ``command`` says which commands it follows: 'force', 'torque' or 'force_and_torque'.
+
+    ``modulation = "proportional"`` makes them ideal throttled thrusters instead: each gives its
+    allocated mean force steadily over the whole period (no PWM, no minimum impulse bit), the
+    ideal actuator against which an impulsive manoeuvre's delta-v is checked.
+    ``delta_v`` is what they have given so far: the integral of |F| / m over time (m/s), with F the
+    total force they applied and m the spacecraft's true mass (from the truth), both held between
+    their updates as the run holds them.
     """
 
     name: str
@@ -232,6 +239,11 @@ class Thrusters:
     thrusters: list[ThrusterSpec]
     command: str = "force_and_torque"
     propellant_mass: float = math.inf  # kg left; inf: not tracked
+    modulation: str = "pwm"
+    delta_v: float = 0.0
+    _applied: tuple[float, float, float] | None = field(default=None, repr=False)  # t, |F|, m of the last update
+    _flow: float = field(default=0.0, repr=False)
+    _mean_force: FloatArray = field(default_factory=lambda: np.zeros(0), repr=False)
     _on_until: FloatArray = field(default_factory=lambda: np.zeros(0), repr=False)
     _period_start: float = field(default=-math.inf, repr=False)
     firings: int = 0
@@ -241,6 +253,8 @@ class Thrusters:
     def __post_init__(self) -> None:
         if self.command not in ("force", "torque", "force_and_torque"):
             raise ValueError(f"command must be force, torque or force_and_torque, got {self.command!r}")
+        if self.modulation not in ("pwm", "proportional"):
+            raise ValueError(f"modulation must be pwm or proportional, got {self.modulation!r}")
         for label, value in (("thrust", self.thrust), ("specific_impulse_s", self.specific_impulse_s),
                              ("pwm_resolution_s", self.pwm_resolution_s)):
             if value <= 0.0:
@@ -248,6 +262,7 @@ class Thrusters:
         if self.minimum_impulse_bit < 0.0:
             raise ValueError(f"minimum_impulse_bit must not be negative, got {self.minimum_impulse_bit}")
         self._on_until = np.full(len(self.thrusters), -math.inf)
+        self._mean_force = np.zeros(len(self.thrusters))
         directions = np.column_stack([t.direction_B for t in self.thrusters])
         moments = np.column_stack([np.cross(t.position_B, t.direction_B) for t in self.thrusters])
         self._force_map = directions
@@ -255,7 +270,7 @@ class Thrusters:
 
     @property
     def update_interval(self) -> float:
-        return self.pwm_resolution_s
+        return self.pwm_resolution_s if self.modulation == "pwm" else self.period_s
 
     @property
     def mass_flow_per_thruster(self) -> float:
@@ -290,15 +305,33 @@ class Thrusters:
     def burn(self, t: float) -> None:
         """Take off the propellant the thrusters used since the previous update."""
         if self._last_t is not None and math.isfinite(self.propellant_mass):
-            used = self._firing_count * self.mass_flow_per_thruster * (t - self._last_t)
+            used = self._flow * (t - self._last_t)
             self.propellant_mass = max(0.0, self.propellant_mass - used)
         self._last_t = t
 
     def apply(self, t: float, commands: Commands, truth: Truth) -> ActuatorOutput:
         self.burn(t)
+        if self._applied is not None and self._applied[2] > 0.0:
+            t_prev, force_prev, mass_prev = self._applied
+            self.delta_v += force_prev / mass_prev * (t - t_prev)
+        output = self._output(t, commands)
+        self._applied = (t, float(np.linalg.norm(output.force_B)), truth.mass)
+        self._flow = output.mass_flow
+        return output
+
+    def _output(self, t: float, commands: Commands) -> ActuatorOutput:
         if self.propellant_mass <= 0.0:
             self._firing_count = 0
             return ActuatorOutput()
+        if self.modulation == "proportional":
+            if self.is_period_start(t):
+                self._period_start = t
+                force_B = commands.force_B if commands.force_B is not None else np.zeros(3)
+                torque_B = commands.torque_B if commands.torque_B is not None else np.zeros(3)
+                self._mean_force = self.allocate(np.asarray(force_B, float), np.asarray(torque_B, float))
+            mean = self._mean_force
+            return ActuatorOutput(force_B=self._force_map @ mean, torque_B=self._torque_map @ mean,
+                                  mass_flow=float(mean.sum()) / (self.specific_impulse_s * STANDARD_GRAVITY))
         if self.is_period_start(t):
             self._period_start = t
             force_B = commands.force_B if commands.force_B is not None else np.zeros(3)
