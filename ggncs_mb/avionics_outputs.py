@@ -147,6 +147,8 @@ def avionics_channels(sc) -> list[ChannelSpec]:
     if loop.thrusters:
         specs.append(ChannelSpec("propellant_mass", 1, "kg", "", "propellant left in the thrusters' tanks"))
         specs.append(ChannelSpec("mass", 1, "kg", "", "total mass of the spacecraft"))
+        specs.append(ChannelSpec("delta_v_thrusters", 1, "m/s", "", "delta-v the thrusters really gave: the integral "
+                                 "of |F| / m over time, F their applied force (summed over thruster sets)"))
     return specs
 
 
@@ -174,4 +176,5 @@ def avionics_sample(sc, state: BodyState) -> dict[str, FloatArray]:
         out["propellant_mass"] = np.array([sum(t.propellant_mass for t in loop.thrusters
                                                if np.isfinite(t.propellant_mass))])
         out["mass"] = np.array([sc.total_mass])
+        out["delta_v_thrusters"] = np.array([sum(t.delta_v for t in loop.thrusters)])
     return out

@@ -33,6 +33,7 @@ from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, r
 from .mission import MissionManager
 from .ports import Commands, Measurement
 from .relative_navigation import FilteredRelativeNavigation, RelativeNavigationState
+from .translation_gnc import TRANSLATION_CHANNELS
 
 FloatArray = NDArray[np.float64]
 
@@ -270,6 +271,9 @@ class LibraryGnc:
     # estimate, set each step before the guidance runs (None until the first), is relative_nav_state.
     relative_navigation: Any = None
     relative_nav_state: RelativeNavigationState | None = None
+    # Translational guidance and control (None: none), a TranslationGnc: from relative_nav_state to
+    # Commands.force_B (ggncs_mb.avionics.translation_gnc)
+    translation: Any = None
 
     def __post_init__(self) -> None:
         if isinstance(self.orbit_navigation, FilteredOrbitNavigation):
@@ -282,6 +286,8 @@ class LibraryGnc:
                                  "LVLH frame (NaN before the first estimate)"),
                 TelemetryChannel("gnc_relative_velocity_L", 3, "m/s", "its rate seen in the target's LVLH frame"),
                 TelemetryChannel("gnc_relative_valid", 1, "-", "1 when a relative measurement was fused recently")]
+        if self.translation is not None:
+            self.telemetry_channels += [TelemetryChannel(*c) for c in TRANSLATION_CHANNELS]
         if isinstance(self.relative_navigation, FilteredRelativeNavigation):
             self.telemetry_channels.append(TelemetryChannel(
                 "gnc_relative_covariance", 36, "m^2, m^2/s, m^2/s^2", "covariance of the relative filter's error in "
@@ -349,6 +355,8 @@ class LibraryGnc:
                       "wheel_momentum_N_m_s": float(np.linalg.norm(wheel_momentum_B))}
         if previous is not None:
             quantities["attitude_error_deg"] = math.degrees(float(quat_error_angle(previous.q_IR, q_IB)))
+        if self.translation is not None:
+            quantities.update(self.translation.quantities(self.relative_nav_state, t))
         if self.mission.update(t, quantities):
             guidance = self.modes[self.mission.mode].guidance
             if isinstance(guidance, Slew):
@@ -359,15 +367,18 @@ class LibraryGnc:
             return self.commands
         self.reference = mode.guidance.reference(t, nav)
         torque_B = self.controller.torque(t, nav, self.reference, wheel_momentum_B if speeds else None)
+        force_B = None
+        if self.translation is not None:
+            force_B = self.translation.force(t, self.mission.mode, self.relative_nav_state, rotation_matrix(q_IB).T)
         dipole_B = None
         if mode.momentum_dumping and self.dumping is not None and self._field_B is not None and speeds:
             dipole_B = self.dumping.dipole(wheel_momentum_B, self._field_B)
             # the wheels give what the magnetic torque does not (the command is the total torque)
             wheel_torque_B = torque_B - cross3(dipole_B, self._field_B)
             self.commands = Commands(torque_B=torque_B, dipole_B=dipole_B,
-                                     wheel_torques=self._distribute(wheel_torque_B))
+                                     wheel_torques=self._distribute(wheel_torque_B), force_B=force_B)
         else:
-            self.commands = Commands(torque_B=torque_B, dipole_B=dipole_B)
+            self.commands = Commands(torque_B=torque_B, dipole_B=dipole_B, force_B=force_B)
         return self.commands
 
     def _distribute(self, torque_B: FloatArray) -> dict[str, float] | None:
@@ -397,7 +408,8 @@ class LibraryGnc:
             "gnc_dipole_command_B": cmd.dipole_B if cmd.dipole_B is not None else nan3,
             "gnc_position_I_estimated": orbit.r_I if orbit is not None and orbit.r_I is not None else nan3,
             "gnc_velocity_I_estimated": orbit.v_I if orbit is not None and orbit.v_I is not None else nan3,
-        } | self._orbit_covariance() | self._relative_telemetry()
+        } | self._orbit_covariance() | self._relative_telemetry() | (
+            self.translation.telemetry() if self.translation is not None else {})
 
     def _relative_telemetry(self) -> dict[str, FloatArray]:
         if self.relative_navigation is None:

@@ -204,6 +204,9 @@ class ThrustersSection(ActuatorBase):
     minimum_impulse_bit_N_s: float = Field(0.0, ge=0.0)
     pwm_resolution_s: float = Field(0.01, gt=0.0)
     command: Literal["force", "torque", "force_and_torque"] = "force_and_torque"
+    modulation: Literal["pwm", "proportional"] = Field(
+        "pwm", description="pwm: on/off pulses (PWM resolution, minimum impulse bit); proportional: ideal "
+                           "throttled thrusters holding their allocated force over the period")
     thrusters: list[ThrusterSection] = Field(min_length=1)
     propellant_kg: float = Field(0.0, ge=0.0, description="burnt from the spacecraft's mass (0: not tracked)")
     tank_radius_m: float = Field(0.0, ge=0.0, description="propellant inertia: a uniform sphere of this radius "
@@ -271,6 +274,56 @@ class NavigationSection(Section):
     relative_filter: RelativeFilterSection = RelativeFilterSection()
 
 
+class TranslationModeSection(Section):
+    """A mode's translational guidance, relative to the GNC's target in the target's LVLH frame L
+    (x_L V-bar, y_L -orbit normal, z_L R-bar: toward the Earth)."""
+
+    type: Literal["hold", "approach", "cw_transfer", "waypoints"] = Field(
+        description="hold a point; straight-line approach to a point; CW two-impulse transfer to a point; "
+                    "CW transfers through waypoints")
+    point_L_m: Vector3 | None = Field(None, description="hold: the point; approach, cw_transfer: where it ends")
+    speed_m_s: float | None = Field(None, gt=0.0, description="approach: the cruise speed")
+    acceleration_m_s2: float = Field(0.005, gt=0.0, description="approach: to reach and leave the cruise speed")
+    duration_s: float | None = Field(None, gt=0.0, description="cw_transfer: the transfer time; hold: complete "
+                                                               "after it (none: never)")
+    waypoints_L_m: list[Vector3] = Field(default_factory=list, description="waypoints: the points in turn")
+    durations_s: list[float] = Field(default_factory=list, description="waypoints: each transfer's time")
+    hold_s: float = Field(0.0, ge=0.0, description="waypoints: time held at each before the next transfer")
+    burn_acceleration_m_s2: float | None = Field(
+        None, gt=0.0, description="cw_transfer, waypoints: the impulses' burn acceleration (default: "
+                                  "translation_control.max_force_N over the mass)")
+
+    @model_validator(mode="after")
+    def _complete(self) -> TranslationModeSection:
+        needs = {"hold": ["point_L_m"], "approach": ["point_L_m", "speed_m_s"],
+                 "cw_transfer": ["point_L_m", "duration_s"], "waypoints": []}[self.type]
+        missing = [name for name in needs if getattr(self, name) is None]
+        if missing:
+            raise PydanticCustomError("translation", "a {kind} needs {missing}",
+                                      {"kind": self.type, "missing": ", ".join(missing)})
+        if self.type == "waypoints" and (not self.waypoints_L_m
+                                         or len(self.waypoints_L_m) != len(self.durations_s)):
+            raise PydanticCustomError("translation", "waypoints need waypoints_L_m and one durations_s entry "
+                                                     "per waypoint")
+        if any(d <= 0.0 for d in self.durations_s):
+            raise PydanticCustomError("translation", "durations_s must be positive")
+        return self
+
+
+class TranslationControlSection(Section):
+    """The relative-position controller: PD (gains from a natural frequency and damping ratio, the
+    CW coupling cancelled) or LQR on the CW model (Bryson's rule: largest acceptable errors and
+    acceleration)."""
+
+    controller: Literal["pd", "lqr"] = "pd"
+    natural_frequency_hz: float = Field(0.01, gt=0.0, description="pd")
+    damping_ratio: float = Field(0.9, gt=0.0, description="pd")
+    max_position_error_m: float = Field(1.0, gt=0.0, description="lqr")
+    max_velocity_error_m_s: float = Field(0.01, gt=0.0, description="lqr")
+    max_acceleration_m_s2: float = Field(1e-3, gt=0.0, description="lqr")
+    max_force_N: float | None = Field(None, gt=0.0, description="per body axis (what the thrusters give along it)")
+
+
 class ModeSection(Section):
     name: str = Field(pattern=NAME_PATTERN)
     guidance: Literal["inertial", "nadir", "sun", "slew"]
@@ -279,12 +332,16 @@ class ModeSection(Section):
     max_rate_deg_s: float = Field(1.0, gt=0.0, description="slew")
     max_acceleration_deg_s2: float = Field(0.1, gt=0.0, description="slew")
     momentum_dumping: bool = False
+    translation: TranslationModeSection | None = Field(None, description="translational guidance (none: no "
+                                                                         "force asked in this mode)")
 
 
 class EventSection(Section):
     to_mode: str
     at_s: float | None = Field(None, ge=0.0)
-    quantity: Literal["mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s"] | None = None
+    quantity: Literal["mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s", "range_m",
+                      "range_rate_m_s", "relative_speed_m_s", "position_error_m", "velocity_error_m_s",
+                      "phase_complete"] | None = None
     below: float | None = None
     above: float | None = None
     hold_s: float = Field(0.0, ge=0.0)
@@ -338,6 +395,8 @@ class GncSection(Section):
     initial_mode: str | None = None
     events: list[EventSection] = Field(default_factory=list)
     control: ControlSection | None = None
+    translation_control: TranslationControlSection | None = Field(
+        None, description="the relative-position controller of the modes' translational guidance")
     relative_navigation: Literal["none", "ideal", "filter"] = Field(
         "none", description="the chaser's state relative to `target` in the target's LVLH frame: ideal (relative "
                             "GPS as measured) or filter (EKF on relative GPS and/or range/bearing)")
@@ -384,6 +443,26 @@ class GncSection(Section):
             if nav.relative_gps is None and nav.range_bearing is None:
                 raise PydanticCustomError("gnc", "relative_navigation = 'filter' needs navigation.relative_gps "
                                                  "and/or navigation.range_bearing (sensor names)")
+        return self
+
+    @model_validator(mode="after")
+    def _translation(self) -> GncSection:
+        if self.custom_class is not None:
+            return self
+        translating = [m.name for m in self.modes if m.translation is not None]
+        if translating and self.relative_navigation == "none":
+            raise PydanticCustomError("gnc", "modes {modes} have translational guidance: it needs "
+                                             "relative_navigation and a target", {"modes": ", ".join(translating)})
+        if translating and self.translation_control is None:
+            raise PydanticCustomError("gnc", "modes with translational guidance need a "
+                                             "[spacecraft.gnc.translation_control] table")
+        for mode in self.modes:
+            section = mode.translation
+            if (section is not None and section.type in ("cw_transfer", "waypoints")
+                    and section.burn_acceleration_m_s2 is None and self.translation_control.max_force_N is None):
+                raise PydanticCustomError("gnc", "mode {mode!r}: a {kind} needs translation.burn_acceleration_m_s2, "
+                                                 "or translation_control.max_force_N to take it from",
+                                          {"mode": mode.name, "kind": section.type})
         return self
 
 

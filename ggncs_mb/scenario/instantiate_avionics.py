@@ -60,6 +60,7 @@ from ..avionics.streams import block_stream
 from ..environment.gravity import ZonalGravity
 from ..frames.quaternion import matrix_to_quat, quat_from_axis_angle, quat_multiply
 from .avionics_schema import ARCSEC, DEG_PER_HOUR, CommandErrors, GncSection
+from .instantiate_translation import make_translation
 from .schema import Scenario, SpacecraftInstance, VehicleDefinition
 
 NANOTESLA = 1e-9
@@ -155,7 +156,8 @@ def make_actuator(section: Any, vehicle: VehicleDefinition, com_G: np.ndarray, r
                      for t in section.thrusters]
         return Thrusters(section.name, period, section.pwm_resolution_s, section.thrust_N, section.specific_impulse_s,
                          section.minimum_impulse_bit_N_s, thrusters, section.command,
-                         propellant_mass=section.propellant_kg if section.propellant_kg > 0.0 else math.inf)
+                         propellant_mass=section.propellant_kg if section.propellant_kg > 0.0 else math.inf,
+                         modulation=section.modulation)
     raise AvionicsBuildError(f"unknown actuator type {kind!r}")
 
 
@@ -247,7 +249,7 @@ def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, bas
                                   magnetorquers[0].max_dipole_A_m2 if magnetorquers else None)
     relative = make_relative_navigation(gnc, sensors, config, gravity, com_G)
     return LibraryGnc(config, attitude, modes, mission, controller, orbit, nav.accelerometer, nav.magnetometer,
-                      dumping, relative_navigation=relative)
+                      dumping, relative_navigation=relative, translation=make_translation(gnc, config))
 
 
 def make_relative_sensor(section: Any, rng: np.random.Generator, com_G: np.ndarray | None) -> Any:
