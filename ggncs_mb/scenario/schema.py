@@ -757,7 +757,7 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "joints", "pointing")
+              "power_balance", "elastic", "joints", "pointing", "rendezvous")
 
 
 class OutputsSection(Section):
