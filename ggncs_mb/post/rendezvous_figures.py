@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import Results
-from .figure_files import save_figure
+from . import figure_files
 from .time_axis import time_axis
 
 CHANNELS = ("gnc_relative_position_L", "gnc_rho_ref_L", "gnc_position_error_L", "gnc_velocity_error_L")
@@ -65,7 +65,7 @@ def plot_rendezvous(results: Results, path: Path) -> Path:
     ax_path.set_title("approach in the target's LVLH frame")
     ax_range.set_ylabel("range [m]")
     ax_dv.set_ylabel("delta-v spent [m/s]")
-    ax_err.set_ylabel("control error (estimate - reference)")
+    ax_err.set_ylabel("control error, estimate - reference [m, m/s]")
     for ax in (ax_range, ax_dv, ax_err):
         ax.set_xlabel(t_label)
     for ax in axes.ravel():
@@ -73,4 +73,4 @@ def plot_rendezvous(results: Results, path: Path) -> Path:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     fig.suptitle("Rendezvous: approach, delta-v, control error (NaN until the first relative estimate)", fontsize=10)
-    return save_figure(fig, path)
+    return figure_files.save_figure(fig, path)  # looked up at the call: tests may wrap it
