@@ -299,7 +299,7 @@ class TranslationModeSection(Section):
                  "cw_transfer": ["point_L_m", "duration_s"], "waypoints": []}[self.type]
         missing = [name for name in needs if getattr(self, name) is None]
         if missing:
-            raise PydanticCustomError("translation", "a {kind} needs {missing}",
+            raise PydanticCustomError("translation", "translation type '{kind}' needs {missing}",
                                       {"kind": self.type, "missing": ", ".join(missing)})
         if self.type == "waypoints" and (not self.waypoints_L_m
                                          or len(self.waypoints_L_m) != len(self.durations_s)):
@@ -460,8 +460,9 @@ class GncSection(Section):
             section = mode.translation
             if (section is not None and section.type in ("cw_transfer", "waypoints")
                     and section.burn_acceleration_m_s2 is None and self.translation_control.max_force_N is None):
-                raise PydanticCustomError("gnc", "mode {mode!r}: a {kind} needs translation.burn_acceleration_m_s2, "
-                                                 "or translation_control.max_force_N to take it from",
+                raise PydanticCustomError("gnc", "mode '{mode}': translation type '{kind}' needs "
+                                                 "translation.burn_acceleration_m_s2, or translation_control."
+                                                 "max_force_N to take it from",
                                           {"mode": mode.name, "kind": section.type})
         return self
 
