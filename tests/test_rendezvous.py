@@ -149,10 +149,16 @@ def assert_held(rec, hold_L, window_s):
         assert np.linalg.norm(rhodot) < 0.01, (rec.t[k], rhodot)
 
 
-def test_final_approach_reaches_the_10_m_hold_point_with_realistic_sensors():
+@pytest.mark.parametrize("controller", ["pd", "lqr"])
+def test_final_approach_reaches_the_10_m_hold_point_with_realistic_sensors(controller):
     """The short default-suite case: the rendezvous scenario's last two phases alone (straight-line
-    V-bar approach from 20 m, then the hold), with its realistic sensors, filters and PWM thrusters."""
-    _, rec = run_in_memory(scenario_from_dict(final_approach_data()))
+    V-bar approach from 20 m, then the hold), with its realistic sensors, filters and PWM thrusters;
+    with the scenario's PD, and with LQR (Bryson's rule: 0.5 m, 0.01 m/s, 2e-3 m/s^2)."""
+    data = final_approach_data()
+    if controller == "lqr":
+        data["spacecraft"][1]["gnc"]["translation_control"].update(
+            controller="lqr", max_position_error_m=0.5, max_velocity_error_m_s=0.01, max_acceleration_m_s2=2e-3)
+    _, rec = run_in_memory(scenario_from_dict(data))
     assert rec["chaser/gnc_mode"][-1, 0] == 1.0  # the approach completed: holding
     assert_held(rec, np.array([-10.0, 0.0, 0.0]), window_s=60.0)
 
