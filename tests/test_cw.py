@@ -228,6 +228,8 @@ def test_cw_transfer_guidance_flies_the_targeted_impulses_on_the_cw_model():
     for k in range(1500 + burn):
         ref = transfer.reference(k * period, N)
         assert not ref.feedback  # the transfer coasts: the controller adds nothing
+        # the reference is the trajectory the planned burns give (1e-6 m: expm round-off over 1 km)
+        assert np.linalg.norm(ref.rho_L - state[:3]) < 1e-6
         acc = ctrl.acceleration_L(N, state[:3], state[3:], ref)
         spent += np.linalg.norm(acc) * period
         a = fehse_a(N)

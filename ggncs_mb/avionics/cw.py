@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import expm
 
 FloatArray = NDArray[np.float64]
 
@@ -65,6 +66,18 @@ def cw_propagate(n: float, t: float, rho_L: ArrayLike, rhodot_L: ArrayLike) -> t
     """Free CW motion: (rho_L, rhodot_L) after t seconds."""
     state = cw_stm(n, t) @ np.concatenate([np.asarray(rho_L, dtype=float), np.asarray(rhodot_L, dtype=float)])
     return state[:3], state[3:]
+
+
+def cw_propagate_thrust(n: float, t: float, rho_L: ArrayLike, rhodot_L: ArrayLike, accel_L: ArrayLike
+                        ) -> tuple[FloatArray, FloatArray]:
+    """CW motion under a constant specific force accel_L (m/s^2, L): (rho_L, rhodot_L) after t
+    seconds (the exponential of the system augmented with the constant input)."""
+    a, b = cw_system_matrices(n)
+    augmented = np.zeros((9, 9))
+    augmented[:6, :6], augmented[:6, 6:] = a, b
+    state = expm(augmented * t) @ np.concatenate([np.asarray(rho_L, dtype=float), np.asarray(rhodot_L, dtype=float),
+                                                  np.asarray(accel_L, dtype=float)])
+    return state[:3], state[3:6]
 
 
 def cw_two_impulse(n: float, rho0_L: ArrayLike, rhodot0_L: ArrayLike, rho_f_L: ArrayLike, transfer_s: float,

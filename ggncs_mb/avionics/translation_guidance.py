@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .cw import cw_propagate, cw_two_impulse, free_acceleration_L
+from .cw import cw_propagate, cw_propagate_thrust, cw_two_impulse, free_acceleration_L
 
 FloatArray = NDArray[np.float64]
 
@@ -145,8 +145,10 @@ class CwTransfer:
 
     Each impulse dv is given as a constant acceleration dv / t_burn over the whole GNC periods
     (``period_s``) that ``max_acceleration_m_s2`` needs, from the impulse's instant; between the
-    burns the chaser coasts (no feedback). The reference is the CW trajectory the first impulse
-    puts it on; after the second burn the phase is complete and ``point_L`` is held.
+    burns the chaser coasts (no feedback). The reference is the CW trajectory those burns give from
+    the starting estimate (so that its difference from the estimate is the execution's and the
+    model's error, not the burns' length); after the second burn the phase is complete and
+    ``point_L`` is held.
     ``planned_dv_L`` holds the two impulses once the phase has started.
     """
 
@@ -157,6 +159,9 @@ class CwTransfer:
     planned_dv_L: tuple[FloatArray, FloatArray] | None = None
     _t0: float = 0.0
     _start: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
+    _after_burn: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
+    _at_second: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
+    _n: float = 0.0
 
     def __post_init__(self) -> None:
         self.point_L = _vec(self.point_L)
@@ -168,7 +173,13 @@ class CwTransfer:
         self._t0 = t
         rho, rhodot = _vec(rho_L), _vec(rhodot_L)
         self.planned_dv_L = cw_two_impulse(n, rho, rhodot, self.point_L, self.duration_s)
-        self._start = (rho, rhodot + self.planned_dv_L[0])
+        self._start = (rho, rhodot)
+        self._n = n
+        dv1, _ = self.planned_dv_L
+        burn = self.burn_s(dv1)
+        self._after_burn = cw_propagate_thrust(n, burn, rho, rhodot, dv1 / burn) if burn > 0.0 else (rho, rhodot)
+        coast = self.duration_s - burn
+        self._at_second = (cw_propagate(n, coast, *self._after_burn) if coast >= 0.0 else self._after_burn)
 
     def burn_s(self, dv_L: FloatArray) -> float:
         """Length of the burn that gives dv: whole GNC periods at no more than the acceleration limit."""
@@ -181,15 +192,20 @@ class CwTransfer:
         assert self._start is not None and self.planned_dv_L is not None, "start() the transfer first"
         tau = t - self._t0
         dv1, dv2 = self.planned_dv_L
+        n = self._n  # the reference is the plan made at the start
+        burn1, burn2 = self.burn_s(dv1), self.burn_s(dv2)
         if tau >= self.duration_s:
-            burn = self.burn_s(dv2)
-            if tau < self.duration_s + burn - 1e-9:
-                return TranslationReference(self.point_L, np.zeros(3), dv2 / burn, feedback=False)
+            if tau < self.duration_s + burn2 - 1e-9:
+                accel = dv2 / burn2
+                rho, rhodot = cw_propagate_thrust(n, tau - self.duration_s, *self._at_second, accel)
+                return TranslationReference(rho, rhodot, accel, feedback=False)
             return _hold(n, self.point_L)
-        rho, rhodot = cw_propagate(n, tau, *self._start)
-        burn = self.burn_s(dv1)
-        accel = dv1 / burn if tau < burn - 1e-9 else np.zeros(3)
-        return TranslationReference(rho, rhodot, accel, feedback=False)
+        if tau < burn1 - 1e-9:
+            accel = dv1 / burn1
+            rho, rhodot = cw_propagate_thrust(n, tau, *self._start, accel)
+            return TranslationReference(rho, rhodot, accel, feedback=False)
+        rho, rhodot = cw_propagate(n, tau - burn1, *self._after_burn)
+        return TranslationReference(rho, rhodot, np.zeros(3), feedback=False)
 
     def complete(self, t: float) -> bool:
         if self.planned_dv_L is None:
