@@ -274,3 +274,26 @@ def test_mission_manager_sequences_translational_phases_on_range_speed_and_compl
     assert mission.update(400.0, {"range_m": 11.0, "phase_complete": 0.0}) and mission.mode == "final_hold"
     with pytest.raises(ValueError, match="unknown quantity"):
         Event("approach", quantity="range_km", below=1.0)
+
+
+def test_translation_gnc_turns_the_force_from_the_targets_lvlh_into_the_body_frame():
+    from types import SimpleNamespace
+
+    from ggncs_mb.avionics.translation_gnc import TranslationGnc
+
+    gnc = TranslationGnc(TranslationController(mass=400.0, natural_frequency_hz=0.01),
+                         {"hold": HoldPoint([-10.0, 0.0, 0.0]), "free": None}, period_s=1.0)
+    # L = I here; B is I turned +90 deg about z, so x_L (= x_I) is -y_B
+    state = SimpleNamespace(rho_L=np.array([-12.0, 0.0, 0.0]), rhodot_L=np.zeros(3), C_LI=np.eye(3),
+                            omega_L=np.array([0.0, -N, 0.0]))
+    c_ib = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    force_b = gnc.force(0.0, "hold", state, c_ib.T)
+    w = 2 * math.pi * 0.01
+    # on V-bar at rest 2 m short of the hold point: PD alone, m w^2 2 m forward along x_L (CW coupling
+    # of a position error along x is zero: Fehse's equations)
+    assert force_b == pytest.approx([0.0, -400.0 * w * w * 2.0, 0.0], abs=1e-12)
+    assert gnc.quantities(state, 0.0) == pytest.approx(
+        {"range_m": 12.0, "relative_speed_m_s": 0.0, "range_rate_m_s": 0.0, "position_error_m": 2.0,
+         "velocity_error_m_s": 0.0, "phase_complete": 0.0})
+    assert gnc.force(1.0, "free", state, c_ib.T) is None  # a mode without translational guidance
+    assert gnc.force(2.0, "hold", None, c_ib.T) is None  # no relative estimate yet
