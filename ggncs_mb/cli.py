@@ -197,7 +197,8 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
                          + ("" if user_code_allowed else " (not imported: --allow-user-code imports and checks it)"))
         else:
             nav = gnc.navigation
-            modes = ", ".join(f"{m.name} ({m.guidance})" for m in gnc.modes)
+            modes = ", ".join(f"{m.name} ({m.guidance}" + (f", {m.translation.type}" if m.translation else "") + ")"
+                              for m in gnc.modes)
             relative = (f", relative {gnc.relative_navigation} to {gnc.target!r}"
                         if gnc.relative_navigation != "none" else "")
             lines.append(f"    gnc at {gnc.rate_hz:g} Hz: attitude {nav.attitude}, orbit {nav.orbit}{relative}; "
