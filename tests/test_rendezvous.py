@@ -179,3 +179,32 @@ def test_translational_guidance_without_relative_navigation_is_refused_by_name()
     data["spacecraft"][1]["gnc"]["relative_navigation"] = "none"
     with pytest.raises(ScenarioError, match="translational guidance: it needs relative_navigation"):
         scenario_from_dict(data)
+
+
+def test_every_translation_type_of_the_schema_builds_its_guidance():
+    from types import SimpleNamespace
+
+    from ggncs_mb.avionics.translation_guidance import CwTransfer, HoldPoint, StraightLineApproach, WaypointTransfers
+    from ggncs_mb.scenario.instantiate_translation import make_translation
+
+    data = ideal_cw_scenario()
+    gnc = data["spacecraft"][1]["gnc"]
+    gnc["modes"] = [
+        {"name": "a", "guidance": "inertial", "translation": {"type": "hold", "point_L_m": [-50.0, 0, 0]}},
+        {"name": "b", "guidance": "inertial",
+         "translation": {"type": "approach", "point_L_m": [0.0, 0, 20.0], "speed_m_s": 0.1}},
+        {"name": "c", "guidance": "inertial",
+         "translation": {"type": "cw_transfer", "point_L_m": [-100.0, 0, 0], "duration_s": 900.0}},
+        {"name": "d", "guidance": "inertial",
+         "translation": {"type": "waypoints", "waypoints_L_m": [[-300.0, 0, 0], [-50.0, 0, 0]],
+                         "durations_s": [1000.0, 800.0], "hold_s": 60.0, "burn_acceleration_m_s2": 0.004}},
+        {"name": "e", "guidance": "inertial"}]
+    gnc["events"] = []
+    gnc["translation_control"] = {"controller": "lqr", "max_force_N": 5.0}
+    section = scenario_from_dict(data).spacecraft[1].gnc
+    built = make_translation(section, SimpleNamespace(mass=500.0, period_s=1.0))
+    kinds = {name: type(g) for name, g in built.guidance.items()}
+    assert kinds == {"a": HoldPoint, "b": StraightLineApproach, "c": CwTransfer, "d": WaypointTransfers}
+    assert built.controller.controller == "lqr"
+    assert built.guidance["c"].max_acceleration_m_s2 == pytest.approx(5.0 / 500.0)  # max_force_N / mass
+    assert built.guidance["d"].max_acceleration_m_s2 == 0.004
