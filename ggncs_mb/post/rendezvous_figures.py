@@ -4,6 +4,7 @@ its control error, from the translational GNC's channels (:mod:`ggncs_mb.avionic
 Panels: along-track x_L (V-bar) against radial z_L (R-bar, drawn up: -z_L is away from the Earth)
 of the estimated relative position and of the guidance's reference, the target at the origin;
 range against time (log); the delta-v the thrusters really gave and the one the GNC asked for;
+(with relative-motion channels, ``[outputs] relative_to``, the true path too);
 the control error (estimate minus reference) in position and velocity, log scale. The truth
 against the estimate is the navigation's business (``relative_navigation_error``), not drawn here.
 """
@@ -48,6 +49,9 @@ def plot_rendezvous(results: Results, path: Path) -> Path:
         ref = results[f"{name}/gnc_rho_ref_L"]
         ax_path.plot(rho[:, 0], -rho[:, 2], lw=0.9, label=f"{name} estimate")
         ax_path.plot(ref[:, 0], -ref[:, 2], lw=0.7, ls="--", label=f"{name} reference")
+        if "relative_position_L" in results.channels[name]:  # the truth, with [outputs] relative_to
+            truth = results[f"{name}/relative_position_L"]
+            ax_path.plot(truth[:, 0], -truth[:, 2], lw=0.6, ls=":", label=f"{name} truth")
         ax_range.semilogy(t, np.maximum(np.linalg.norm(rho, axis=1), FLOOR), lw=0.9, label=name)
         channels = results.channels[name]
         if "delta_v_thrusters" in channels:
