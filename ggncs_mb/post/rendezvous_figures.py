@@ -2,11 +2,11 @@
 its control error, from the translational GNC's channels (:mod:`ggncs_mb.avionics.translation_gnc`).
 
 Panels: along-track x_L (V-bar) against radial z_L (R-bar, drawn up: -z_L is away from the Earth)
-of the estimated relative position and of the guidance's reference, the target at the origin;
+of the estimated relative position, of the guidance's reference and, when the results have
+relative-motion channels (``[outputs] relative_to``), of the truth, the target at the origin;
 range against time (log); the delta-v the thrusters really gave and the one the GNC asked for;
-(with relative-motion channels, ``[outputs] relative_to``, the true path too);
-the control error (estimate minus reference) in position and velocity, log scale. The truth
-against the estimate is the navigation's business (``relative_navigation_error``), not drawn here.
+the control error (estimate minus reference) in position and velocity, log scale. The estimate
+against the truth is the navigation's (``relative_navigation_error``), not drawn here.
 """
 
 from __future__ import annotations
