@@ -12,9 +12,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from .avionics.ports import TargetTruth, Truth
-from .avionics.relative_navigation import relative_state_L
-from .avionics.sensors import (
+from ..avionics.ports import TargetTruth, Truth
+from ..avionics.relative_navigation import relative_state_L
+from ..avionics.sensors import (
     Accelerometer,
     GpsReceiver,
     Gyro,
@@ -24,10 +24,10 @@ from .avionics.sensors import (
     StarTracker,
     SunSensor,
 )
-from .environment.perturbations import BodyState, EnvironmentContext
-from .environment.radiation import eclipse_factor
-from .frames.quaternion import matrix_to_quat, quat_error_angle
-from .results import ChannelSpec
+from ..environment.perturbations import BodyState, EnvironmentContext
+from ..environment.radiation import eclipse_factor
+from ..frames.quaternion import matrix_to_quat, quat_error_angle
+from .channels import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -67,12 +67,7 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState,
                   np.zeros(3))
     if sc.actuator_load is not None:
         force_I = force_I + sc.actuator_load.force_I
-    speeds = {}
-    if sc.tree is not None:
-        _, q_t = sc.tree.coordinates(built.mbs)
-        speeds = {j.name: float(q_t[j.coordinate]) for j in sc.tree.joints if j.kind == "wheel"}
-    elif sc.gyrostat is not None:
-        speeds = dict(zip(sc.gyrostat.names, sc.gyrostat.speeds(built.mbs, ctx.t).tolist(), strict=True))
+    speeds = sc.build.wheel_speeds(built.mbs, ctx.t)
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
                  state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
                  built.planet.equatorial_radius, speeds, sc.total_mass, target_truths(sc, ctx.t, state_of))
