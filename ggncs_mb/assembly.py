@@ -115,8 +115,10 @@ class BuiltSystem:
 
 
 def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, node_type: exu.NodeType,
-                   base_dir) -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
-    """The appendages of a vehicle on the central body's node (fixed and locked joints)."""
+                   base_dir, prefix: str = "") -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
+    """The appendages of a vehicle on the central body's node (fixed and locked joints); their
+    exudyn items are named ``prefix + name`` (the spacecraft's name: exudyn names are unique, and
+    several spacecraft may be one vehicle), the items returned keep the appendage's own name."""
     from .scenario.instantiate import load_appendage_modes
 
     rigid, flexible = [], []
@@ -127,18 +129,24 @@ def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.
         C_BA = joint_rotation(joint.orientation.matrix(), np.radians(joint.angle_deg))
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G  # node frame: origin at the centre of mass
         if appendage.type == "rigid":
-            rigid.append(add_rigid_appendage(mbs, hub.node, appendage.name, appendage.mass_kg,
+            rigid.append(add_rigid_appendage(mbs, hub.node, prefix + appendage.name, appendage.mass_kg,
                                              appendage.inertia_J, appendage.center_of_mass_J_m, r_BJ, C_BA))
         else:
             modeset = load_appendage_modes(appendage, base_dir)
-            flexible.append(add_flexible_appendage(mbs, hub.node, appendage.name, modeset, r_BJ, C_BA, node_type,
-                                                   tuple(appendage.output_grids)))
-    return rigid, flexible
+            flexible.append(add_flexible_appendage(mbs, hub.node, prefix + appendage.name, modeset, r_BJ, C_BA,
+                                                   node_type, tuple(appendage.output_grids)))
+    return _own_names(rigid, prefix), _own_names(flexible, prefix)
+
+
+def _own_names(items: list, prefix: str) -> list:
+    """Items built under ``prefix + name`` with their own name back (the channels are named by it)."""
+    return [dataclasses.replace(item, name=item.name.removeprefix(prefix)) for item in items]
 
 
 def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, hub_state: tuple,
-                           base_dir) -> list[JointedAppendage]:
-    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
+                           base_dir, prefix: str = "") -> list[JointedAppendage]:
+    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint
+    (exudyn items named as in :func:`add_appendages`)."""
     from .scenario.instantiate import load_appendage_modes
 
     out = []
@@ -148,14 +156,14 @@ def add_jointed_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, co
             continue
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
         if appendage.type == "rigid":
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+            out.append(add_jointed_appendage(mbs, hub.body, prefix + appendage.name, joint, r_BJ, hub_state,
                                              mass=appendage.mass_kg, inertia_A=appendage.inertia_J,
                                              com_A=appendage.center_of_mass_J_m))
         else:
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+            out.append(add_jointed_appendage(mbs, hub.body, prefix + appendage.name, joint, r_BJ, hub_state,
                                              modeset=load_appendage_modes(appendage, base_dir),
                                              output_grids=tuple(appendage.output_grids)))
-    return out
+    return _own_names(out, prefix)
 
 
 def build(scenario: Scenario) -> BuiltSystem:
@@ -224,13 +232,15 @@ def build(scenario: Scenario) -> BuiltSystem:
         body = add_rigid_body(
             mbs, hub_mass, hub_inertia, r_exudyn, v_exudyn, C_EI @ C_IB, omega_B, node_type,
             name=instance.name)
-        rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir)
+        prefix = f"{instance.name}/"  # exudyn item names: unique although several spacecraft are one vehicle
+        rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, node_type, base_dir, prefix)
         jointed = add_jointed_appendages(mbs, body, vehicle, hub_com_G, (r_exudyn, v_exudyn, C_EI @ C_IB, omega_B),
-                                         base_dir)
+                                         base_dir, prefix)
         gyrostat = None
         if vehicle.wheels:
-            rigid += [add_rigid_appendage(mbs, body.node, name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
-                      for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, hub_com_G)]
+            rigid += _own_names([add_rigid_appendage(mbs, body.node, prefix + name, mass, inertia, np.zeros(3), r_BW,
+                                                     np.eye(3))
+                                 for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, hub_com_G)], prefix)
             gyrostat = add_gyrostat_wheels(mbs, body.body, body.node, planet_ground, vehicle, instance, omega_B,
                                            min(0.1, scenario.simulation.output_step_s))
         gravity_items = None

@@ -49,6 +49,7 @@ from .flexible_outputs import NodeBuildOutputs
 from .frames.quaternion import matrix_to_quat
 from .jointed_outputs import gyrostat_channels, gyrostat_sample, jointed_channels, jointed_sample
 from .multibody_outputs import TreeOutputs
+from .relative_outputs import RelativeOutputs
 from .results import ChannelSpec, MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
 
@@ -219,6 +220,7 @@ class Simulation:
                 self.batched.append((sc, self._tree_outputs[sc.name]))
             elif (sc.rigid_appendages or sc.flexible_appendages) and not sc.jointed:
                 self.batched.append((sc, NodeBuildOutputs(sc)))
+        self.relative = RelativeOutputs.of(built)  # deputies about their chiefs, from the rows' states
         self.times, self.is_output, self.due = schedule(
             self.sim.duration_s, self.sim.output_step_s,
             [update_times(load.perturbation, self.sim.duration_s) for _, load in self.held]
@@ -246,6 +248,7 @@ class Simulation:
             if sc.avionics is not None:
                 specs += avionics_channels(sc)
             out[sc.name] = specs
+        self.relative.add_channels(out)
         return out
 
     def body_state(self, sc: BuiltSpacecraft) -> BodyState:
@@ -371,6 +374,7 @@ class Simulation:
             for key, values in outputs.derive([captures[g] for _, _, captures in pending]).items():
                 for row, value in zip(rows, values, strict=True):
                     row[(sc.name, key)] = value
+        self.relative.derive(rows)
         return [(t, row) for (t, _, _), row in zip(pending, rows, strict=True)]
 
     def _emit(self, writer: ResultsWriter | MemoryRecorder | None, pending: list) -> None:

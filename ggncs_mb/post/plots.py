@@ -23,6 +23,7 @@ from .attitude import rotational_kinetic_energy
 from .figure_files import save_figure
 from .gnc_figures import plot_pointing
 from .orbit import ground_track, orbital_energy, osculating_elements, split_longitude
+from .relative_figures import plot_relative, relative_missing
 from .time_axis import time_axis
 from .world_map import world_outline_rings
 
@@ -424,6 +425,7 @@ PLOTTERS: dict[str, Callable[[Results, Path], Path]] = {
     "elastic": plot_elastic,
     "joints": plot_joints,
     "pointing": plot_pointing,
+    "relative": plot_relative,
 }
 
 # why a plot cannot be drawn from a results file (None: it can)
@@ -439,6 +441,7 @@ REQUIREMENTS: dict[str, Callable[[Results], str | None]] = {
     "elastic": _elastic_missing,
     "joints": _joints_missing,
     "pointing": _pointing_missing,
+    "relative": relative_missing,
 }
 
 

@@ -757,13 +757,16 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "joints", "pointing")
+              "power_balance", "elastic", "joints", "pointing", "relative")
 
 
 class OutputsSection(Section):
     plots: list[Literal[PLOT_NAMES]] = list(PLOT_NAMES)  # type: ignore[valid-type]
     csv_channels: list[str] = Field(default_factory=list, description="channels also written to CSV, "
                                     "as 'spacecraft/channel'")
+    relative_to: str | list[Annotated[list[str], Field(min_length=2, max_length=2)]] | None = Field(
+        None, description="relative-motion channels: the chief's name (every other spacecraft is a deputy), "
+                          "or [[chief, deputy], ...] pairs (a deputy in one pair at most)")
 
 
 class Scenario(Section):
@@ -834,6 +837,7 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        problems += _relative_problems(self)
         problems += _update_instant_problems(self, self.simulation.duration_s)
         for name, vehicle in self.vehicles.items():
             for k, sensor in enumerate(vehicle.sensors):
@@ -847,11 +851,45 @@ class Scenario(Section):
             raise PydanticCustomError("scenario", "{problems}", {"problems": "\n".join(problems)})
         return self
 
+    def relative_pairs(self) -> list[tuple[str, str]]:
+        """(chief, deputy) name pairs of the relative-motion outputs (``outputs.relative_to``)."""
+        given = self.outputs.relative_to
+        if given is None:
+            return []
+        if isinstance(given, str):
+            return [(given, sc.name) for sc in self.spacecraft if sc.name != given]
+        return [(chief, deputy) for chief, deputy in given]
+
     def vehicle_of(self, sc: SpacecraftInstance) -> VehicleDefinition:
         """The definition a spacecraft instance is built from."""
         if sc.body is not None:
             return VehicleDefinition(body=sc.body)
         return self.vehicles[sc.vehicle]
+
+
+def _relative_problems(scenario: Scenario) -> list[str]:
+    """outputs.relative_to names spacecraft of the scenario, each deputy once, no spacecraft its own chief."""
+    given = scenario.outputs.relative_to
+    if given is None:
+        return []
+    names = [sc.name for sc in scenario.spacecraft]
+    known = ", ".join(names)
+    pairs = [(given, None)] if isinstance(given, str) else [tuple(pair) for pair in given]
+    problems = []
+    for k, pair in enumerate(pairs):
+        where = "outputs.relative_to" + ("" if isinstance(given, str) else f"[{k}]")
+        for name in pair:
+            if name is not None and name not in names:
+                problems.append(f"{where}: no spacecraft {name!r} (spacecraft: {known})")
+        if pair[0] == pair[1]:
+            problems.append(f"{where}: {pair[0]!r} cannot be its own chief")
+    deputies = [pair[1] for pair in pairs if pair[1] is not None]
+    repeated = sorted({d for d in deputies if deputies.count(d) > 1})
+    if repeated:
+        problems.append(f"outputs.relative_to: a deputy has one chief; {', '.join(repeated)} appear more than once")
+    if isinstance(given, str) and len(names) < 2:
+        problems.append("outputs.relative_to: relative motion needs a second spacecraft")
+    return problems
 
 
 def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: EnvironmentSection) -> list[str]:
