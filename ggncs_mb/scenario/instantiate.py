@@ -108,7 +108,7 @@ def make_ephemeris_for(scenario: Scenario, epoch: Epoch):
     planet = make_planet(scenario)
     env = scenario.environment
     sun_sensing = any(sensor.type == "sun_sensor" or (sensor.type == "star_tracker" and sensor.sun_exclusion_deg > 0)
-                      for vehicle in scenario.vehicles.values() for sensor in vehicle.sensors)
+                      for _, vehicle in scenario.vehicle_tables() for sensor in vehicle.sensors)
     if not (env.third_body.bodies or env.solar_radiation.pressure or env.solar_radiation.shadow != "none"
             or sun_sensing):
         return None

@@ -63,14 +63,14 @@ def missing_files(scenario: Scenario) -> list[str]:
         ("environment.gravity.coefficients_file", scenario.environment.gravity.coefficients_file),
         ("environment.atmosphere.table_file", scenario.environment.atmosphere.table_file),
     ]
-    for name, vehicle in scenario.vehicles.items():
+    for table, vehicle in scenario.vehicle_tables():
         if vehicle.body.mesh is not None:
-            named.append((f"vehicles.{name}.body.mesh.file", vehicle.body.mesh.file))
+            named.append((f"{table}.body.mesh.file", vehicle.body.mesh.file))
         if vehicle.body.surface is not None:
-            named.append((f"vehicles.{name}.body.surface.mesh_file", vehicle.body.surface.mesh_file))
+            named.append((f"{table}.body.surface.mesh_file", vehicle.body.surface.mesh_file))
         for k, appendage in enumerate(vehicle.appendages):
             for field_name in ("modes_file", "nastran_bdf", "nastran_op2"):
-                named.append((f"vehicles.{name}.appendages[{k}].{field_name}", getattr(appendage, field_name)))
+                named.append((f"{table}.appendages[{k}].{field_name}", getattr(appendage, field_name)))
     for k, sc in enumerate(scenario.spacecraft):
         if sc.body is not None and sc.body.surface is not None:
             named.append((f"spacecraft[{k}].body.surface.mesh_file", sc.body.surface.mesh_file))
@@ -99,17 +99,17 @@ def avionics_problems(scenario: Scenario) -> list[str]:
 
     problems = []
     rng = np.random.default_rng(0)
-    for name, vehicle in scenario.vehicles.items():
+    for table, vehicle in scenario.vehicle_tables():
         for k, sensor in enumerate(vehicle.sensors):
             try:
                 make_sensor(sensor, rng)
             except ValueError as exc:
-                problems.append(f"vehicles.{name}.sensors[{k}] ({sensor.name}): {exc}")
+                problems.append(f"{table}.sensors[{k}] ({sensor.name}): {exc}")
         for k, actuator in enumerate(vehicle.actuators):
             try:
                 make_actuator(actuator, vehicle, np.zeros(3), rng)
             except ValueError as exc:
-                problems.append(f"vehicles.{name}.actuators[{k}] ({actuator.name}): {exc}")
+                problems.append(f"{table}.actuators[{k}] ({actuator.name}): {exc}")
     for k, sc in enumerate(scenario.spacecraft):
         if sc.gnc is not None and sc.gnc.custom_class is not None and scenario.user_code_allowed:
             try:
@@ -126,16 +126,16 @@ def _appendage_problems(scenario: Scenario) -> list[str]:
     from .instantiate import load_appendage_modes
 
     problems = []
-    for name, vehicle in scenario.vehicles.items():
+    for table, vehicle in scenario.vehicle_tables():
         if vehicle.body.mesh is not None:
             try:
                 vehicle.body.mass_properties(scenario.base_dir)
             except MeshError as exc:
-                problems.append(f"vehicles.{name}.body.mesh.file: {exc}")
+                problems.append(f"{table}.body.mesh.file: {exc}")
         for k, appendage in enumerate(vehicle.appendages):
             if appendage.type != "flexible":
                 continue
-            where = f"vehicles.{name}.appendages[{k}]"
+            where = f"{table}.appendages[{k}]"
             try:
                 modes = load_appendage_modes(appendage, scenario.base_dir)
             except (ModeSetError, ValueError, OSError) as exc:
@@ -153,7 +153,7 @@ def _surface_and_table_problems(scenario: Scenario) -> list[str]:
     from .instantiate import make_atmosphere, make_facets
 
     problems = []
-    surfaces = [(f"vehicles.{name}.body.surface", v.body.surface) for name, v in scenario.vehicles.items()]
+    surfaces = [(f"{table}.body.surface", v.body.surface) for table, v in scenario.vehicle_tables()]
     surfaces += [(f"spacecraft[{k}].body.surface", sc.body.surface) for k, sc in enumerate(scenario.spacecraft)
                  if sc.body is not None]
     for where, surface in surfaces:
@@ -242,9 +242,9 @@ def _models_in(annotation: Any) -> list[type[BaseModel]]:
     return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
 
 
-def _known_fields(loc: tuple[Any, ...]) -> list[str]:
-    """Field names of the table at ``loc``, for 'did you mean' hints."""
-    candidates: list[type[BaseModel]] = [Scenario]
+def _known_fields(loc: tuple[Any, ...], root: type[BaseModel] = Scenario) -> list[str]:
+    """Field names of the table at ``loc`` (from the ``root`` model), for 'did you mean' hints."""
+    candidates: list[type[BaseModel]] = [root]
     for part in loc:
         if isinstance(part, int):
             continue
@@ -260,8 +260,10 @@ def _known_fields(loc: tuple[Any, ...]) -> list[str]:
     return sorted({name for m in candidates for name in m.model_fields})
 
 
-def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[str]:
-    """One line per problem: 'field.path: what was expected (got ...)'."""
+def format_validation_error(exc: ValidationError, data: dict[str, Any],
+                            root: type[BaseModel] = Scenario) -> list[str]:
+    """One line per problem: 'field.path: what was expected (got ...)' (paths from the ``root``
+    model that was validated: the scenario, or a vehicle definition for its overrides)."""
     messages = []
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
@@ -271,12 +273,12 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> list[
                     if not (i > 0 and loc[i - 1] == "orbit" and p in ("kepler", "cartesian"))
                     and not (isinstance(p, str) and _UNION_MEMBER.fullmatch(p))
                     and not (0 < i < len(loc) - 1 and isinstance(loc[i - 1], int) and isinstance(p, str)
-                             and p not in _known_fields(loc[:i])))
+                             and p not in _known_fields(loc[:i], root)))
         kind = err["type"]
         where = _path_text(loc)
         if kind == "extra_forbidden":
             key = str(loc[-1])
-            hint = difflib.get_close_matches(key, _known_fields(err["loc"][:-1]), n=1)
+            hint = difflib.get_close_matches(key, _known_fields(err["loc"][:-1], root), n=1)
             suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
             messages.append(f"{where}: unknown key{suggestion}")
         elif kind == "missing":

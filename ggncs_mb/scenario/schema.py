@@ -18,10 +18,12 @@ Layout of a scenario (TOML)::
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import itertools
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
@@ -706,6 +708,9 @@ AppliedLoad = Annotated[StepTorqueSection | WheelTorqueSection, Field(discrimina
 class SpacecraftInstance(Section):
     name: str = Field(pattern=NAME_PATTERN, description="unique; letters, digits, _ and -")
     vehicle: str | None = Field(None, description="name of a [vehicles] definition")
+    vehicle_overrides: dict[str, Any] = Field(
+        default_factory=dict, description="this instance's changes to its vehicle's definition, deep-merged into "
+        "a copy of it (see :func:`merge_vehicle_overrides`)")
     body: RigidBodySection | None = Field(None, description="inline body, instead of a vehicle")
     orbit: Orbit
     attitude: AttitudeSection = AttitudeSection()
@@ -716,7 +721,67 @@ class SpacecraftInstance(Section):
     def _vehicle_or_body(self) -> SpacecraftInstance:
         if (self.vehicle is None) == (self.body is None):
             raise PydanticCustomError("vehicle", "expected either vehicle = \"NAME\" or an inline [body] table")
+        if self.vehicle_overrides and self.vehicle is None:
+            raise PydanticCustomError("vehicle", "vehicle_overrides change a [vehicles] definition; an inline "
+                                                 "[body] is this instance's own: change it there")
         return self
+
+
+class VehicleOverrideError(ValueError):
+    """Overrides that do not fit their vehicle; ``messages`` are 'field.path: what was expected'
+    with paths inside the overrides table."""
+
+    def __init__(self, messages: list[str]):
+        self.messages = messages
+        super().__init__("; ".join(messages))
+
+
+def merge_vehicle_overrides(base: dict[str, Any], overrides: dict[str, Any], where: str = "") -> dict[str, Any]:
+    """A copy of ``base`` (a vehicle definition as TOML-like dicts) with ``overrides`` deep-merged:
+    a table merges into a table key by key; a table given for a list of named tables (appendages,
+    wheels, sensors, actuators) merges into the entries it names (``sensors.gyro.bias_deg_h``); any
+    other value replaces the one there (a list as a whole). Raises :class:`VehicleOverrideError`
+    for a name that no entry has; an unknown field is left to the schema (whose error names it)."""
+    merged = copy.deepcopy(base)
+    problems: list[str] = []
+    for key, value in overrides.items():
+        path = f"{where}.{key}" if where else str(key)
+        current = merged.get(key)
+        if isinstance(value, dict) and isinstance(current, dict):
+            try:
+                merged[key] = merge_vehicle_overrides(current, value, path)
+            except VehicleOverrideError as exc:
+                problems += exc.messages
+        elif isinstance(value, dict) and isinstance(current, list) and current \
+                and all(isinstance(item, dict) and "name" in item for item in current):
+            names = [item["name"] for item in current]
+            for name, change in value.items():
+                if name not in names:
+                    problems.append(f"{path}.{name}: no entry named {name!r} (entries: {', '.join(names)})")
+                elif not isinstance(change, dict):
+                    problems.append(f"{path}.{name}: expected a table of the fields to change")
+                else:
+                    index = names.index(name)
+                    try:
+                        current[index] = merge_vehicle_overrides(current[index], change, f"{path}.{name}")
+                    except VehicleOverrideError as exc:
+                        problems += exc.messages
+        else:
+            merged[key] = copy.deepcopy(value)
+    if problems:
+        raise VehicleOverrideError(problems)
+    return merged
+
+
+def _named_entries(base: dict[str, Any], overrides: dict[str, Any]) -> list[tuple[str, int, str]]:
+    """(list field, index, name) of the entries that overrides change by name (for error paths)."""
+    out = []
+    for key, value in overrides.items():
+        entries = base.get(key)
+        if isinstance(value, dict) and isinstance(entries, list):
+            names = [item.get("name") for item in entries if isinstance(item, dict)]
+            out += [(key, names.index(name), name) for name in value if name in names]
+    return out
 
 
 SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
@@ -816,7 +881,14 @@ class Scenario(Section):
                 known = ", ".join(sorted(self.vehicles)) or "none defined"
                 problems.append(f"{where}.vehicle: no [vehicles.{sc.vehicle}] table (known: {known})")
             problems += _orbit_problems(f"{where}.orbit", sc.orbit, self.central_body.planet())
-            if sc.vehicle is None or sc.vehicle in self.vehicles:
+            resolved = sc.vehicle is None or sc.vehicle in self.vehicles
+            if resolved and sc.vehicle_overrides:
+                try:
+                    self.vehicle_of(sc)
+                except VehicleOverrideError as exc:
+                    problems += [f"{where}.vehicle_overrides.{m}" for m in exc.messages]
+                    resolved = False
+            if resolved:
                 if self.vehicle_of(sc).is_tree and self.simulation.solver == "generalized_alpha":
                     problems.append(f"{where}: its moving joints and wheels are built as a kinematic tree (no "
                                     "constraints); simulation.solver must be an explicit one (rk44, rk67, dopri5)")
@@ -828,7 +900,7 @@ class Scenario(Section):
                     if load.type == "wheel_torque" and load.wheel not in wheels:
                         problems.append(f"{where}.loads[{j}].wheel: no wheel {load.wheel!r} on this spacecraft "
                                         f"(wheels: {', '.join(wheels) or 'none'})")
-            body = self.vehicle_of(sc).body if sc.vehicle is None or sc.vehicle in self.vehicles else None
+            body = self.vehicle_of(sc).body if resolved else None
             if body is not None and body.surface is None:
                 env = self.environment
                 needs = [what for what, on in (("the atmosphere", env.atmosphere.model != "none"),
@@ -839,13 +911,14 @@ class Scenario(Section):
         problems += _environment_problems(self)
         problems += _relative_problems(self)
         problems += _update_instant_problems(self, self.simulation.duration_s)
-        for name, vehicle in self.vehicles.items():
+        for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
-                    problems.append(f"vehicles.{name}.sensors[{k}]: a magnetometer needs "
+                    problems.append(f"{table}.sensors[{k}]: a magnetometer needs "
                                     "environment.magnetic_field (dipole or igrf)")
         for k, sc in enumerate(self.spacecraft):
-            if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles):
+            if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles) \
+                    and not _overrides_fail(self, sc):
                 problems += _gnc_problems(f"spacecraft[{k}].gnc", sc.gnc, self.vehicle_of(sc), self.environment)
         if problems:
             raise PydanticCustomError("scenario", "{problems}", {"problems": "\n".join(problems)})
@@ -861,10 +934,46 @@ class Scenario(Section):
         return [(chief, deputy) for chief, deputy in given]
 
     def vehicle_of(self, sc: SpacecraftInstance) -> VehicleDefinition:
-        """The definition a spacecraft instance is built from."""
+        """The definition a spacecraft instance is built from: its inline body, its vehicle, or a
+        copy of its vehicle with its ``vehicle_overrides`` merged in and validated (raises
+        :class:`VehicleOverrideError` with paths inside the overrides when they do not fit)."""
         if sc.body is not None:
             return VehicleDefinition(body=sc.body)
-        return self.vehicles[sc.vehicle]
+        vehicle = self.vehicles[sc.vehicle]
+        if not sc.vehicle_overrides:
+            return vehicle
+        from pydantic import ValidationError
+
+        from .loader import format_validation_error
+
+        base = vehicle.model_dump(exclude_unset=True)
+        data = merge_vehicle_overrides(base, sc.vehicle_overrides)
+        try:
+            return VehicleDefinition.model_validate(data)
+        except ValidationError as exc:
+            messages = format_validation_error(exc, data, root=VehicleDefinition)
+            for field, index, name in _named_entries(base, sc.vehicle_overrides):
+                messages = [m.replace(f"{field}[{index}]", f"{field}.{name}", 1) if m.startswith(f"{field}[{index}]")
+                            else m for m in messages]
+            raise VehicleOverrideError(messages) from None
+
+    def vehicle_tables(self) -> list[tuple[str, VehicleDefinition]]:
+        """(field path, definition) of every vehicle a check must see: each [vehicles] table, and
+        the overridden copy of each instance with vehicle_overrides (those that validate)."""
+        tables = [(f"vehicles.{name}", vehicle) for name, vehicle in self.vehicles.items()]
+        for k, sc in enumerate(self.spacecraft):
+            if sc.vehicle_overrides and sc.vehicle in self.vehicles:
+                with contextlib.suppress(VehicleOverrideError):  # reported by the scenario's own checks
+                    tables.append((f"spacecraft[{k}].vehicle_overrides", self.vehicle_of(sc)))
+        return tables
+
+
+def _overrides_fail(scenario: Scenario, sc: SpacecraftInstance) -> bool:
+    try:
+        scenario.vehicle_of(sc)
+    except VehicleOverrideError:
+        return True
+    return False
 
 
 def _relative_problems(scenario: Scenario) -> list[str]:
@@ -955,7 +1064,7 @@ def _environment_problems(scenario: Scenario) -> list[str]:
     ephemeris = env.ephemeris or ("low_order" if planet.name == "earth" else "de421")
     needs_sun = env.solar_radiation.pressure or "sun" in env.third_body.bodies
     # a Sun sensor or Sun pointing about a body with no place for the Sun would never see it
-    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for vehicle in scenario.vehicles.values()
+    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for _, vehicle in scenario.vehicle_tables()
                                  for sensor in vehicle.sensors) or any(
         mode.guidance == "sun" for sc in scenario.spacecraft if sc.gnc is not None for mode in sc.gnc.modes)
     if ephemeris == "low_order":
