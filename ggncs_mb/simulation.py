@@ -153,6 +153,24 @@ def solver_settings(sim: SimulationSection) -> exu.SimulationSettings:
     return settings
 
 
+SPARSE_ABOVE_COORDINATES = 64  # the break-even of dense and sparse LU for independent rigid bodies
+
+
+def linear_solver(sim: SimulationSection, coordinates: int, spacecraft: int,
+                  default: exu.LinearSolverType) -> exu.LinearSolverType:
+    """The linear solver of a run: ``default`` (solver_settings' choice), except for an explicit
+    solver on a system of several spacecraft with more than SPARSE_ABOVE_COORDINATES coordinates,
+    which gets Eigen's sparse LU. Unlinked spacecraft make a block-diagonal mass matrix, which the
+    explicit solvers factorise at every stage: dense LU costs n^3 there, sparse LU n. Measured
+    (benchmarks/formation.py, CPU time, rigid satellites of 6 coordinates): sparse/dense 1.27 at 6,
+    1.02 at 24, 1.23 at 48, 0.71 at 96, 0.51 at 192 coordinates; 64 satellites ran 4.7x faster. A
+    single spacecraft keeps the dense LU (its flexible appendages couple every mode to its node:
+    sparse was 1.36x slower on the seed's flexible example, 24 coordinates)."""
+    if sim.solver != "generalized_alpha" and spacecraft > 1 and coordinates > SPARSE_ABOVE_COORDINATES:
+        return exu.LinearSolverType.EigenSparse
+    return default
+
+
 class _InterruptFlag:
     def __init__(self) -> None:
         self.raised = False
@@ -390,6 +408,8 @@ class Simulation:
         ``progress``: False (default), True or "bar" (a bar on stderr), "lines" (a line every 10 %)."""
         mbs = self.built.mbs
         settings = solver_settings(self.sim)
+        settings.linearSolver.solverType = linear_solver(self.sim, mbs.systemData.ODE2Size(),
+                                                         len(self.built.spacecraft), settings.linearSolver.solverType)
         solver = _make_solver(self.sim.solver)
         start = time.perf_counter()
         samples = 0

@@ -25,6 +25,7 @@ import pytest
 
 from ggncs_mb.environment.planets import get_planet
 from ggncs_mb.scenario import load_scenario
+from ggncs_mb.scenario.schema import Scenario
 from tests.helpers import run_in_memory
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "formation.toml"
@@ -167,3 +168,31 @@ def test_j2_adds_the_along_track_drift_of_first_order_theory(point_mass_run):
         assert predicted * per_orbit == pytest.approx(18.0 * k, rel=0.02)  # the estimate above
         assert measured == pytest.approx(predicted, rel=0.01), (slave, measured * per_orbit, predicted * per_orbit)
         assert abs(without_j2) < 0.01 * abs(predicted)  # point mass: CW's closed ellipse, no drift
+
+
+def test_many_instances_move_as_each_would_alone():
+    """Twelve satellites of formation.toml's vehicle in one system (72 coordinates: the run takes
+    exudyn's sparse LU, simulation.linear_solver) against each one flown alone (6 coordinates,
+    dense LU): the same trajectories, so the instances share nothing and the solver choice does not
+    change the result. Tolerance 1 mm over 1000 s: round-off of two factorisations on 7e6 m
+    coordinates (1e-9 m a step) is far below it, one wrong coupling far above."""
+    from ggncs_mb import simulation
+
+    base = load_scenario(SCENARIO)
+    data = base.model_dump(mode="json", exclude_none=True)
+    template = data["spacecraft"][1]
+    data["spacecraft"] = [{**template, "name": f"sat{k}", "orbit": {**template["orbit"], "eccentricity": 2e-5 * k,
+                                                                      "true_anomaly_deg": 0.01 * k}}
+                          for k in range(12)]
+    data["simulation"] = {**data["simulation"], "duration_s": 1000.0, "output_step_s": 100.0}
+    data["outputs"] = {"plots": [], "relative_to": "sat0"}
+    many = Scenario.model_validate(data)
+    dense = simulation.exu.LinearSolverType.EigenDense
+    assert simulation.linear_solver(many.simulation, 72, 12, dense) == simulation.exu.LinearSolverType.EigenSparse
+    assert simulation.linear_solver(many.simulation, 6, 1, dense) == dense
+    _, together = run_in_memory(many)
+    for k in (0, 5, 11):
+        alone = Scenario.model_validate({**data, "spacecraft": [data["spacecraft"][k]], "outputs": {"plots": []}})
+        _, single = run_in_memory(alone)
+        np.testing.assert_allclose(together[f"sat{k}/position_I"], single[f"sat{k}/position_I"], rtol=0, atol=1e-3)
+        np.testing.assert_allclose(together[f"sat{k}/q_IB"], single[f"sat{k}/q_IB"], rtol=0, atol=1e-9)
