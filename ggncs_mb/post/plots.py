@@ -105,6 +105,8 @@ def plot_orbital_elements(results: Results, path: Path) -> Path:
     for ax in axes.flat:
         ax.grid(True, lw=0.3)
         ax.ticklabel_format(axis="y", useOffset=False)
+        if len(results.spacecraft_names) > 1:  # several spacecraft: which line is which
+            ax.legend(fontsize=7)
     fig.suptitle("Osculating orbital elements (inertial frame I)")
     return save_figure(fig, path)
 

@@ -10,7 +10,7 @@ matplotlib.use("Agg")  # files only; no display needed
 import matplotlib.pyplot as plt
 
 from ..results import Results
-from .figure_files import save_figure
+from . import figure_files
 
 CHANNEL = "relative_position_L"
 
@@ -48,4 +48,4 @@ def plot_relative(results: Results, path: Path) -> Path:
         ax.axis("equal")
     fig.suptitle(f"Relative motion about {', '.join(sorted(chiefs))} in its LVLH frame "
                  f"({results.time[-1] / 3600:.3g} h; o: start, +: chief)")
-    return save_figure(fig, path)
+    return figure_files.save_figure(fig, path)
