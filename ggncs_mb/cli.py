@@ -118,7 +118,8 @@ def describe(scenario) -> str:
         body = scenario.vehicle_of(sc).body
         r, v = sc.orbit.state_si(planet.gm)
         lines.append(f"  spacecraft {sc.name!r}: central body {body.mass_properties(scenario.base_dir)[0]:g} kg"
-                     + (f" (vehicle {sc.vehicle!r})" if sc.vehicle else ""))
+                     + (f" (vehicle {sc.vehicle!r}" + (f", overriding {', '.join(override_paths(sc.vehicle_overrides))}"
+                                                      if sc.vehicle_overrides else "") + ")" if sc.vehicle else ""))
         if np.linalg.norm(np.cross(r, v)) > 0:
             el = cartesian_to_kepler(r, v, planet.gm)
             period = orbital_period(el.a, planet.gm) if el.e < 1 else math.nan
@@ -159,6 +160,10 @@ def describe(scenario) -> str:
             else:
                 lines.append(f"    load: torque {load.torque_G_N_m} N m in G from {load.start_s:g} s{until}")
         lines += avionics_lines(vehicle, sc, scenario.user_code_allowed)
+    pairs = scenario.relative_pairs()
+    for chief in dict.fromkeys(chief for chief, _ in pairs):
+        lines.append(f"  relative      {', '.join(d for c, d in pairs if c == chief)} about {chief!r} (LVLH, "
+                     "curvilinear, range, relative elements)")
     return "\n".join(lines)
 
 
@@ -198,6 +203,15 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
             lines.append(f"    gnc at {gnc.rate_hz:g} Hz: attitude {nav.attitude}, orbit {nav.orbit}; modes {modes}; "
                          f"{len(gnc.events)} events")
     return lines
+
+
+def override_paths(overrides: dict, where: str = "") -> list[str]:
+    """The field paths a vehicle_overrides table sets ('body.mass_kg', 'sensors.gyro.rate_hz')."""
+    paths = []
+    for key, value in overrides.items():
+        path = f"{where}.{key}" if where else str(key)
+        paths += override_paths(value, path) if isinstance(value, dict) and value else [path]
+    return paths
 
 
 def environment_lines(scenario) -> list[str]:

@@ -120,3 +120,16 @@ def test_two_instances_draw_their_own_noise_and_a_seed_reproduces_it():
     np.testing.assert_array_equal(sat2, again[1])
     other = _gyro_histories(seed=8)
     assert not np.array_equal(sat, other[0])
+
+
+def test_check_names_the_overridden_fields(tmp_path, capsys):
+    data = two_instances({"body": {"mass_kg": 650.0}, "sensors": {"gyro": {"rate_hz": 5.0}}}, sensors=[GYRO])
+    data["outputs"]["relative_to"] = "sat"
+    path = tmp_path / "case.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert ("spacecraft 'sat2': central body 650 kg (vehicle 'bus', overriding body.mass_kg, "
+            "sensors.gyro.rate_hz)") in out
+    assert "spacecraft 'sat': central body 500 kg (vehicle 'bus')" in out
+    assert "relative      sat2 about 'sat'" in out
