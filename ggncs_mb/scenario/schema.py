@@ -708,8 +708,8 @@ AppliedLoad = Annotated[StepTorqueSection | WheelTorqueSection, Field(discrimina
 class SpacecraftInstance(Section):
     name: str = Field(pattern=NAME_PATTERN, description="unique; letters, digits, _ and -")
     vehicle: str | None = Field(None, description="name of a [vehicles] definition")
-    vehicle_overrides: dict[str, Any] = Field(
-        default_factory=dict, description="this instance's changes to its vehicle's definition, deep-merged into "
+    vehicle_overrides: dict[str, Any] | None = Field(
+        None, description="this instance's changes to its vehicle's definition, deep-merged into "
         "a copy of it (see :func:`merge_vehicle_overrides`)")
     body: RigidBodySection | None = Field(None, description="inline body, instead of a vehicle")
     orbit: Orbit
