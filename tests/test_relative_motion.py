@@ -88,6 +88,41 @@ def test_rates_are_the_time_derivatives_of_the_positions(function):
     np.testing.assert_allclose(now[1], numeric, rtol=0.0, atol=2e-6)
 
 
+def test_the_frame_turns_about_z_under_an_out_of_plane_force():
+    """A chief pushed out of its orbit plane (1e-2 m/s^2 along z_I, a J2-sized force, on an
+    equatorial orbit; integrated here with scipy) turns its L about the radial axis at r a_n / |h|
+    (1.3e-6 rad/s): given its acceleration, the rate in L matches central differences of rho_L;
+    without it, it is off by that turn times rho (13 mm/s at 10 km)."""
+    from scipy.integrate import solve_ivp
+
+    a_push = np.array([0.0, 0.0, 1e-2])
+
+    def rhs(_, y):
+        r = y[:3]
+        return np.concatenate([y[3:], -MU * r / np.linalg.norm(r) ** 3 + a_push])
+
+    chief = solve_ivp(rhs, (0.0, 700.0), np.concatenate([R_C, V_C]), rtol=1e-13, atol=1e-9, dense_output=True,
+                      method="DOP853")
+    r_d0, v_d0 = kepler_to_cartesian([A, 0.0, np.radians(0.1), 0.0, 0.0, 10e3 / A], MU)
+    deputy = solve_ivp(lambda _, y: rhs(_, y) - np.concatenate([np.zeros(3), a_push]), (0.0, 700.0),
+                       np.concatenate([r_d0, v_d0]), rtol=1e-13, atol=1e-9, dense_output=True, method="DOP853")
+    t, h = 600.0, 0.5
+
+    def rho_at(time):
+        c, d = chief.sol(time), deputy.sol(time)
+        return relative_state_L(c[:3], c[3:], d[:3], d[3:])[0]
+
+    numeric = (rho_at(t + h) - rho_at(t - h)) / (2 * h)
+    c, d = chief.sol(t), deputy.sol(t)
+    a_chief = rhs(t, c)[3:]
+    with_turn = relative_state_L(c[:3], c[3:], d[:3], d[3:], a_chief)[1]
+    without = relative_state_L(c[:3], c[3:], d[:3], d[3:])[1]
+    np.testing.assert_allclose(with_turn, numeric, atol=2e-5)
+    assert np.max(np.abs(without - numeric)) > 5e-3
+    q_dot = curvilinear_state_L(c[:3], c[3:], d[:3], d[3:], a_chief)[1]
+    assert np.max(np.abs(q_dot - with_turn)) < 0.05 * np.max(np.abs(with_turn))  # close: the two agree to 2nd order
+
+
 def test_range_and_range_rate():
     t = np.linspace(0.0, 6000.0, 41)
     h = 0.5

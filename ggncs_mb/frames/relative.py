@@ -13,9 +13,11 @@ Frames and conventions (those of :mod:`ggncs_mb.frames.orbital`):
   the side of the orbit normal y_L < 0.
 - The relative velocity is the rate seen in the rotating frame L (what Clohessy-Wiltshire and
   Hill's equations describe): rho_dot_L = C_LI (v_d - v_c) - omega_LI x rho_L, with
-  omega_LI = [0, -|h|/r^2, 0] in L. Left out: the frame's turning about its z axis that a force
-  out of the chief's orbit plane causes (r a_n / |h|, J2 on an inclined orbit: about 1e-6 rad/s
-  in LEO, so 1 mm/s at 1 km); without an acceleration in the outputs it cannot be had.
+  omega_LI = [0, -|h|/r^2, 0] in L, plus, when the chief's acceleration a_I is given, the frame's
+  turning about its z axis that a force out of the chief's orbit plane causes (r a_n / |h|,
+  :func:`ggncs_mb.frames.orbital.lvlh_angular_velocity`). Without it that term is left out: J2 on
+  an inclined orbit, about 1e-6 rad/s in LEO, so 1 mm/s at 1 km (the output channels have no
+  acceleration and leave it out).
 - Curvilinear coordinates (the cylindrical/spherical ones of Alfriend et al., "Spacecraft
   Formation Flying", 2010, sec. 5.4): the deputy's position is written in spherical coordinates
   about the chief's orbit plane, radius R = |r_d|, in-plane angle theta from the chief's radius
@@ -31,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .kepler import true_to_mean_anomaly
-from .orbital import lvlh_matrix
+from .orbital import lvlh_angular_velocity, lvlh_matrix
 
 FloatArray = NDArray[np.float64]
 
@@ -53,33 +55,37 @@ def _to_L(C_LI: FloatArray, x_I: FloatArray) -> FloatArray:
     return np.einsum("...ij,...j->...i", C_LI, x_I)
 
 
-def _rotating_state_L(r_c: FloatArray, v_c: FloatArray, x_I: FloatArray, xdot_I: FloatArray
-                      ) -> tuple[FloatArray, FloatArray]:
+def _rotating_state_L(r_c: FloatArray, v_c: FloatArray, x_I: FloatArray, xdot_I: FloatArray,
+                      a_c: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
     """A vector x_I and its inertial rate, as components in L and their rate seen in L."""
     C_LI = lvlh_matrix(r_c, v_c)
     x_L = _to_L(C_LI, x_I)
-    w = _frame_rate(r_c, v_c)
-    omega_L = np.stack([np.zeros_like(w), -w, np.zeros_like(w)], axis=-1)
+    if a_c is None:
+        w = _frame_rate(r_c, v_c)
+        omega_L = np.stack([np.zeros_like(w), -w, np.zeros_like(w)], axis=-1)
+    else:
+        omega_L = lvlh_angular_velocity(r_c, v_c, a_c)
     return x_L, _to_L(C_LI, xdot_I) - np.cross(omega_L, x_L)
 
 
-def relative_state_L(r_chief_I: ArrayLike, v_chief_I: ArrayLike, r_deputy_I: ArrayLike, v_deputy_I: ArrayLike
-                     ) -> tuple[FloatArray, FloatArray]:
+def relative_state_L(r_chief_I: ArrayLike, v_chief_I: ArrayLike, r_deputy_I: ArrayLike, v_deputy_I: ArrayLike,
+                     a_chief_I: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
     """(rho_L m, rho_dot_L m/s): the deputy's position relative to the chief in the chief's LVLH
-    frame L, and its rate seen in the rotating frame L (see the module docstring)."""
+    frame L, and its rate seen in the rotating frame L (see the module docstring; ``a_chief_I``,
+    m/s^2 in I, adds the frame's turning about z_L under out-of-plane forces)."""
     r_c, v_c, r_d, v_d = _arrays(r_chief_I, v_chief_I, r_deputy_I, v_deputy_I)
-    return _rotating_state_L(r_c, v_c, r_d - r_c, v_d - v_c)
+    return _rotating_state_L(r_c, v_c, r_d - r_c, v_d - v_c, a_chief_I)
 
 
-def curvilinear_state_L(r_chief_I: ArrayLike, v_chief_I: ArrayLike, r_deputy_I: ArrayLike, v_deputy_I: ArrayLike
-                        ) -> tuple[FloatArray, FloatArray]:
+def curvilinear_state_L(r_chief_I: ArrayLike, v_chief_I: ArrayLike, r_deputy_I: ArrayLike, v_deputy_I: ArrayLike,
+                        a_chief_I: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
     """(q_L m, q_dot_L m/s): the deputy's curvilinear coordinates about the chief in L's axes,
     q_L = [along-track arc s, -cross-track arc c, -radial difference dr] (module docstring), and
-    their time derivatives.
+    their time derivatives (``a_chief_I`` as in :func:`relative_state_L`).
 
     The in-plane angle theta is in (-pi, pi]: a deputy more than half an orbit away jumps sign."""
     r_c, v_c, r_d, v_d = _arrays(r_chief_I, v_chief_I, r_deputy_I, v_deputy_I)
-    p_L, pdot_L = _rotating_state_L(r_c, v_c, r_d, v_d)  # the deputy's own position, about the planet's centre
+    p_L, pdot_L = _rotating_state_L(r_c, v_c, r_d, v_d, a_chief_I)  # the deputy's own position, about the centre
     # p in the chief's radial (X = -z_L), transverse (Y = x_L) and normal (Z = -y_L) axes
     X, Y, Z = -p_L[..., 2], p_L[..., 0], -p_L[..., 1]
     Xd, Yd, Zd = -pdot_L[..., 2], pdot_L[..., 0], -pdot_L[..., 1]
