@@ -196,3 +196,25 @@ def test_many_instances_move_as_each_would_alone():
         _, single = run_in_memory(alone)
         np.testing.assert_allclose(together[f"sat{k}/position_I"], single[f"sat{k}/position_I"], rtol=0, atol=1e-3)
         np.testing.assert_allclose(together[f"sat{k}/q_IB"], single[f"sat{k}/q_IB"], rtol=0, atol=1e-9)
+
+
+def test_relative_plot_is_drawn_or_skipped_with_a_reason(tmp_path):
+    """formation.toml a few output steps long: the relative plot is drawn; without relative_to the
+    results have no relative channels and the plot is named as skipped, with the reason."""
+    from ggncs_mb.post.plots import why_not
+    from ggncs_mb.results import Results
+    from ggncs_mb.runner import run_scenario
+
+    scenario = load_scenario(SCENARIO)
+    scenario.simulation.duration_s = 4 * scenario.simulation.output_step_s
+    scenario.outputs.plots = ["relative"]
+    outcome = run_scenario(scenario, tmp_path / "with", plots=True)
+    assert "relative" in {p.stem for p in outcome.plot_paths} and "relative" not in outcome.plots_skipped
+    results = Results.load(outcome.results_path)
+    assert results.channel("slave2", "relative_position_L").frame == "L of master"
+    assert "relative_position_L" not in results.channels["master"]
+    scenario.outputs.relative_to = None
+    outcome = run_scenario(scenario, tmp_path / "without", plots=True)
+    assert "relative" not in {p.stem for p in outcome.plot_paths}
+    assert "no relative-motion channels" in outcome.plots_skipped["relative"]
+    assert why_not(Results.load(outcome.results_path), "relative") == outcome.plots_skipped["relative"]
