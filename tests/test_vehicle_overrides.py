@@ -133,3 +133,27 @@ def test_check_names_the_overridden_fields(tmp_path, capsys):
             "sensors.gyro.rate_hz)") in out
     assert "spacecraft 'sat': central body 500 kg (vehicle 'bus')" in out
     assert "relative      sat2 about 'sat'" in out
+
+
+@pytest.mark.parametrize(("relative_to", "message"), [
+    ("nobody", "outputs.relative_to: no spacecraft 'nobody' (spacecraft: sat, sat2)"),
+    ([["sat", "sat"]], "outputs.relative_to[0]: 'sat' cannot be its own chief"),
+    ([["sat", "sat2"], ["sat", "sat2"]], "outputs.relative_to: a deputy has one chief; named as a deputy more than "
+                                         "once: sat2"),
+    ([["sat", "ghost"]], "outputs.relative_to[0]: no spacecraft 'ghost'"),
+])
+def test_relative_to_names_the_scenarios_spacecraft(relative_to, message):
+    data = two_instances()
+    data["outputs"]["relative_to"] = relative_to
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(data)
+    assert any(m.startswith(message) for m in info.value.messages), info.value.messages
+
+
+def test_relative_pairs():
+    data = two_instances()
+    data["spacecraft"].append({**data["spacecraft"][1], "name": "sat3"})
+    data["outputs"]["relative_to"] = "sat2"
+    assert scenario_from_dict(data).relative_pairs() == [("sat2", "sat"), ("sat2", "sat3")]
+    data["outputs"]["relative_to"] = [["sat", "sat3"]]
+    assert scenario_from_dict(data).relative_pairs() == [("sat", "sat3")]

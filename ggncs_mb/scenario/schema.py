@@ -995,7 +995,8 @@ def _relative_problems(scenario: Scenario) -> list[str]:
     deputies = [pair[1] for pair in pairs if pair[1] is not None]
     repeated = sorted({d for d in deputies if deputies.count(d) > 1})
     if repeated:
-        problems.append(f"outputs.relative_to: a deputy has one chief; {', '.join(repeated)} appear more than once")
+        problems.append(f"outputs.relative_to: a deputy has one chief; named as a deputy more than once: "
+                        f"{', '.join(repeated)}")
     if isinstance(given, str) and len(names) < 2:
         problems.append("outputs.relative_to: relative motion needs a second spacecraft")
     return problems
