@@ -1,5 +1,8 @@
 """Relative-motion channels: each deputy's motion about its chief (scenario ``[outputs] relative_to``).
 
+A system-level channel group (the ``SystemGroup`` protocol of the refactored outputs package:
+``channels()`` by spacecraft name, ``derive(times, rows)`` from whole rows of every spacecraft).
+
 Derived per output batch from the chief's and the deputy's ``position_I`` and ``velocity_I``
 channels of the same samples (no exudyn, no extra state read); the maths is
 :mod:`ggncs_mb.frames.relative`. The channels go to the deputy's group of the results; their frame
@@ -54,15 +57,20 @@ class RelativeOutputs:
                         f"{chief} (osculating): {', '.join(ROE_NAMES)}"),
         ]
 
-    def add_channels(self, channels: dict[str, list[ChannelSpec]]) -> None:
-        """Append each deputy's relative channels to its list in ``channels`` (spacecraft: specs)."""
+    def channels(self) -> dict[str, list[ChannelSpec]]:
+        """Each deputy's relative channels, by the deputy's name (stored beside its own channels)."""
+        out: dict[str, list[ChannelSpec]] = {}
         for chief, deputy in self.pairs:
-            channels[deputy] += self.specs(chief)
+            out.setdefault(deputy, []).extend(self.specs(chief))
+        return out
 
-    def derive(self, rows: list[dict[tuple[str, str], FloatArray]]) -> None:
-        """Add the relative channels to whole output samples (their position_I and velocity_I set)."""
-        if not self.pairs or not rows:
-            return
+    def derive(self, times: FloatArray, rows: list[dict[tuple[str, str], FloatArray]]
+               ) -> dict[tuple[str, str], FloatArray]:
+        """The relative channels of a batch of whole output samples (their position_I and velocity_I
+        set), per (deputy, channel), each (K, width). ``times`` is not needed: the states are."""
+        out: dict[tuple[str, str], FloatArray] = {}
+        if not rows:
+            return out
         for chief, deputy in self.pairs:
             r_c, v_c, r_d, v_d = (np.array([row[(name, channel)] for row in rows])
                                   for name, channel in ((chief, "position_I"), (chief, "velocity_I"),
@@ -72,6 +80,5 @@ class RelativeOutputs:
             distance, rate = range_and_rate(r_c, v_c, r_d, v_d)
             roe = relative_orbital_elements(r_c, v_c, r_d, v_d, self.mu)
             values = (rho, rho_dot, q, q_dot, distance[:, None], rate[:, None], roe)
-            for name, series in zip(RELATIVE_CHANNELS, values, strict=True):
-                for row, value in zip(rows, series, strict=True):
-                    row[(deputy, name)] = value
+            out.update({(deputy, name): series for name, series in zip(RELATIVE_CHANNELS, values, strict=True)})
+        return out

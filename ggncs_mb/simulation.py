@@ -266,7 +266,8 @@ class Simulation:
             if sc.avionics is not None:
                 specs += avionics_channels(sc)
             out[sc.name] = specs
-        self.relative.add_channels(out)
+        for name, specs in self.relative.channels().items():  # system-level: from several spacecraft
+            out[name] += specs
         return out
 
     def body_state(self, sc: BuiltSpacecraft) -> BodyState:
@@ -392,7 +393,9 @@ class Simulation:
             for key, values in outputs.derive([captures[g] for _, _, captures in pending]).items():
                 for row, value in zip(rows, values, strict=True):
                     row[(sc.name, key)] = value
-        self.relative.derive(rows)
+        for key, values in self.relative.derive(np.array([t for t, _, _ in pending]), rows).items():
+            for row, value in zip(rows, values, strict=True):
+                row[key] = value
         return [(t, row) for (t, _, _), row in zip(pending, rows, strict=True)]
 
     def _emit(self, writer: ResultsWriter | MemoryRecorder | None, pending: list) -> None:
