@@ -184,8 +184,12 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
 
 def system_outputs(built: BuiltSystem) -> list[SystemGroup]:
     """The system-level channel groups of ``built`` (:class:`ggncs_mb.outputs.channels.SystemGroup`):
-    channels made from several spacecraft at once (a formation's relative motion). None yet."""
-    return []
+    channels made from several spacecraft at once: each deputy's motion about its chief
+    (``[outputs] relative_to``)."""
+    from .outputs.relative import RelativeOutputs
+
+    relative = RelativeOutputs.of(built)
+    return [relative] if relative.pairs else []
 
 
 def exudyn_origin_I(scenario: Scenario, gm: float) -> np.ndarray:

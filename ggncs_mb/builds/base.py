@@ -8,6 +8,7 @@ through the methods below instead of testing which build it is.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol
 
@@ -130,6 +131,13 @@ class SpacecraftBuild(Protocol):
     @property
     def needs_accelerations(self) -> bool:
         """Whether a channel reads accelerations (chosen grids of a flexible appendage)."""
+
+
+def own_names(items: list, prefix: str) -> list:
+    """Appendage items whose exudyn items were named ``prefix + name`` (the spacecraft's name first:
+    exudyn names are unique, and several spacecraft may be one vehicle), with their own name back
+    (the channels are named by it)."""
+    return [dataclasses.replace(item, name=item.name.removeprefix(prefix)) for item in items]
 
 
 def spin_inertia(gyrostat: Any) -> FloatArray:

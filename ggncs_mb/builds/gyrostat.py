@@ -16,7 +16,7 @@ from ..bodies.appendages import RigidAppendageItems, add_rigid_appendage
 from ..bodies.gyrostat_wheels import GyrostatWheels, add_gyrostat_wheels, wheel_rigid_parts
 from ..bodies.rigid import RigidBodyItems
 from ..outputs.channels import ChannelSpec
-from .base import BuildContext
+from .base import BuildContext, own_names
 
 FloatArray = NDArray[np.float64]
 
@@ -27,8 +27,9 @@ def add_gyrostat(ctx: BuildContext, body: RigidBodyItems, vehicle, instance, ome
     if not vehicle.wheels:
         return [], None
     mbs = ctx.mbs
-    rigid = [add_rigid_appendage(mbs, body.node, name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
-             for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, com_G)]
+    prefix = f"{instance.name}/"  # unique exudyn names (builds.base.own_names)
+    rigid = own_names([add_rigid_appendage(mbs, body.node, prefix + name, mass, inertia, np.zeros(3), r_BW, np.eye(3))
+                       for name, mass, r_BW, inertia in wheel_rigid_parts(vehicle, com_G)], prefix)
     wheels = add_gyrostat_wheels(mbs, body.body, body.node, ctx.planet_ground, vehicle, instance, omega_B,
                                  min(0.1, ctx.scenario.simulation.output_step_s))
     return rigid, wheels

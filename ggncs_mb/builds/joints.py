@@ -34,7 +34,7 @@ from ..bodies.jointed import JointedAppendage, JointedDrives, add_jointed_append
 from ..environment.perturbations import BodyState
 from ..outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
 from ..outputs.channels import BatchedGroup, ChannelSpec
-from .base import spin_inertia
+from .base import own_names, spin_inertia
 from .node import NodeBuild
 
 FloatArray = NDArray[np.float64]
@@ -42,8 +42,9 @@ _ovt = exu.OutputVariableType
 
 
 def add_jointed_appendages(mbs: exu.MainSystem, hub, vehicle, com_G: np.ndarray, hub_state: tuple,
-                           base_dir) -> list[JointedAppendage]:
-    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint."""
+                           base_dir, prefix: str = "") -> list[JointedAppendage]:
+    """The appendages of a vehicle on moving joints, each a body of its own on a revolute joint
+    (exudyn items named ``prefix + name``, :func:`.base.own_names`)."""
     from ..scenario.instantiate import load_appendage_modes
 
     out = []
@@ -53,14 +54,14 @@ def add_jointed_appendages(mbs: exu.MainSystem, hub, vehicle, com_G: np.ndarray,
             continue
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G
         if appendage.type == "rigid":
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+            out.append(add_jointed_appendage(mbs, hub.body, prefix + appendage.name, joint, r_BJ, hub_state,
                                              mass=appendage.mass_kg, inertia_A=appendage.inertia_J,
                                              com_A=appendage.center_of_mass_J_m))
         else:
-            out.append(add_jointed_appendage(mbs, hub.body, appendage.name, joint, r_BJ, hub_state,
+            out.append(add_jointed_appendage(mbs, hub.body, prefix + appendage.name, joint, r_BJ, hub_state,
                                              modeset=load_appendage_modes(appendage, base_dir),
                                              output_grids=tuple(appendage.output_grids)))
-    return out
+    return own_names(out, prefix)
 
 
 @dataclass
@@ -74,8 +75,9 @@ class JointsBuild(NodeBuild):
     drives: JointedDrives | None = None
 
     @classmethod
-    def _add_moving_appendages(cls, ctx, body, vehicle, hub_com_G, hub_state) -> list[JointedAppendage]:
-        return add_jointed_appendages(ctx.mbs, body, vehicle, hub_com_G, hub_state, ctx.scenario.base_dir)
+    def _add_moving_appendages(cls, ctx, body, vehicle, hub_com_G, hub_state, prefix: str = ""
+                               ) -> list[JointedAppendage]:
+        return add_jointed_appendages(ctx.mbs, body, vehicle, hub_com_G, hub_state, ctx.scenario.base_dir, prefix)
 
     @classmethod
     def _add_moving_gravity(cls, ctx, moving: list[JointedAppendage]) -> None:

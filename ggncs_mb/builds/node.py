@@ -45,7 +45,7 @@ from ..flexible import energy as fe
 from ..frames.rotation import cross
 from ..outputs.appendages import SYSTEM_CHANNELS, flexible_appendage_channels, modal_coordinates
 from ..outputs.channels import BatchedGroup, ChannelSpec
-from .base import BuildContext, Ports, spin_inertia
+from .base import BuildContext, Ports, own_names, spin_inertia
 from .gyrostat import add_gyrostat, gyrostat_channels, gyrostat_sample
 
 FloatArray = NDArray[np.float64]
@@ -77,8 +77,9 @@ def propellant_tank(vehicle, hub_mass: float, hub_inertia: FloatArray) -> Propel
 
 
 def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, node_type: exu.NodeType,
-                   base_dir) -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
-    """The appendages of a vehicle on the central body's node (fixed and locked joints)."""
+                   base_dir, prefix: str = "") -> tuple[list[RigidAppendageItems], list[FlexibleAppendageItems]]:
+    """The appendages of a vehicle on the central body's node (fixed and locked joints); exudyn
+    items named ``prefix + name`` (:func:`.base.own_names`)."""
     from ..scenario.instantiate import load_appendage_modes
 
     rigid, flexible = [], []
@@ -89,13 +90,13 @@ def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.
         C_BA = joint_rotation(joint.orientation.matrix(), np.radians(joint.angle_deg))
         r_BJ = np.asarray(joint.position_G_m, dtype=float) - com_G  # node frame: origin at the centre of mass
         if appendage.type == "rigid":
-            rigid.append(add_rigid_appendage(mbs, hub.node, appendage.name, appendage.mass_kg,
+            rigid.append(add_rigid_appendage(mbs, hub.node, prefix + appendage.name, appendage.mass_kg,
                                              appendage.inertia_J, appendage.center_of_mass_J_m, r_BJ, C_BA))
         else:
             modeset = load_appendage_modes(appendage, base_dir)
-            flexible.append(add_flexible_appendage(mbs, hub.node, appendage.name, modeset, r_BJ, C_BA, node_type,
-                                                   tuple(appendage.output_grids)))
-    return rigid, flexible
+            flexible.append(add_flexible_appendage(mbs, hub.node, prefix + appendage.name, modeset, r_BJ, C_BA,
+                                                   node_type, tuple(appendage.output_grids)))
+    return own_names(rigid, prefix), own_names(flexible, prefix)
 
 
 def add_node_gravity(mbs: exu.MainSystem, planet_marker: int, hub: RigidBodyItems,
@@ -170,8 +171,9 @@ class NodeBuild:
             hub_mass, hub_inertia = tank.mass_properties(sum(a.propellant_kg for a in vehicle.actuators
                                                              if a.type == "thrusters"))
         body = add_rigid_body(mbs, hub_mass, hub_inertia, r_E, v_E, C_EB, omega_B, ctx.node_type, name=instance.name)
-        rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, ctx.node_type, ctx.scenario.base_dir)
-        moving = cls._add_moving_appendages(ctx, body, vehicle, hub_com_G, (r_E, v_E, C_EB, omega_B))
+        prefix = f"{instance.name}/"  # exudyn item names: unique although several spacecraft are one vehicle
+        rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, ctx.node_type, ctx.scenario.base_dir, prefix)
+        moving = cls._add_moving_appendages(ctx, body, vehicle, hub_com_G, (r_E, v_E, C_EB, omega_B), prefix)
         wheel_parts, gyrostat = add_gyrostat(ctx, body, vehicle, instance, omega_B, hub_com_G)
         rigid += wheel_parts
         gravity = None
@@ -189,7 +191,7 @@ class NodeBuild:
 
     # the joints build's hooks (appendages on moving joints): none here
     @classmethod
-    def _add_moving_appendages(cls, ctx, body, vehicle, hub_com_G, hub_state) -> list:
+    def _add_moving_appendages(cls, ctx, body, vehicle, hub_com_G, hub_state, prefix: str = "") -> list:
         return []
 
     @classmethod
