@@ -201,9 +201,9 @@ def test_many_instances_move_as_each_would_alone():
 def test_relative_plot_is_drawn_or_skipped_with_a_reason(tmp_path):
     """formation.toml a few output steps long: the relative plot is drawn; without relative_to the
     results have no relative channels and the plot is named as skipped, with the reason."""
+    from ggncs_mb.pipeline import run_scenario
     from ggncs_mb.post.plots import why_not
     from ggncs_mb.results import Results
-    from ggncs_mb.pipeline import run_scenario
 
     scenario = load_scenario(SCENARIO)
     scenario.simulation.duration_s = 4 * scenario.simulation.output_step_s
