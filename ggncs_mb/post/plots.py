@@ -22,6 +22,7 @@ from .attitude import rotational_kinetic_energy
 from .figure_files import save_figure
 from .gnc_figures import plot_pointing
 from .orbit import ground_track, orbital_energy, osculating_elements, split_longitude
+from .relative_figures import plot_relative, relative_missing
 from .rendezvous_figures import plot_rendezvous, rendezvous_missing
 from .time_axis import time_axis
 from .world_map import world_outline_rings
@@ -103,6 +104,8 @@ def plot_orbital_elements(results: Results, path: Path) -> Path:
     for ax in axes.flat:
         ax.grid(True, lw=0.3)
         ax.ticklabel_format(axis="y", useOffset=False)
+        if len(results.spacecraft_names) > 1:  # several spacecraft: which line is which
+            ax.legend(fontsize=7)
     fig.suptitle("Osculating orbital elements (inertial frame I)")
     return save_figure(fig, path)
 
@@ -424,6 +427,7 @@ PLOTTERS: dict[str, Callable[[Results, Path], Path]] = {
     "joints": plot_joints,
     "pointing": plot_pointing,
     "rendezvous": plot_rendezvous,
+    "relative": plot_relative,
 }
 
 # why a plot cannot be drawn from a results file (None: it can)
@@ -440,6 +444,7 @@ REQUIREMENTS: dict[str, Callable[[Results], str | None]] = {
     "joints": _joints_missing,
     "pointing": _pointing_missing,
     "rendezvous": rendezvous_missing,
+    "relative": relative_missing,
 }
 
 

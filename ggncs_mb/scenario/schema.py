@@ -18,10 +18,12 @@ Layout of a scenario (TOML)::
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import itertools
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
@@ -702,6 +704,9 @@ AppliedLoad = Annotated[StepTorqueSection | WheelTorqueSection, Field(discrimina
 class SpacecraftInstance(Section):
     name: str = Field(pattern=NAME_PATTERN, description="unique; letters, digits, _ and -")
     vehicle: str | None = Field(None, description="name of a [vehicles] definition")
+    vehicle_overrides: dict[str, Any] | None = Field(
+        None, description="this instance's changes to its vehicle's definition, deep-merged into "
+        "a copy of it (see :func:`merge_vehicle_overrides`)")
     body: RigidBodySection | None = Field(None, description="inline body, instead of a vehicle")
     orbit: Orbit
     attitude: AttitudeSection = AttitudeSection()
@@ -712,7 +717,67 @@ class SpacecraftInstance(Section):
     def _vehicle_or_body(self) -> SpacecraftInstance:
         if (self.vehicle is None) == (self.body is None):
             raise PydanticCustomError("vehicle", "expected either vehicle = \"NAME\" or an inline [body] table")
+        if self.vehicle_overrides and self.vehicle is None:
+            raise PydanticCustomError("vehicle", "vehicle_overrides change a [vehicles] definition; an inline "
+                                                 "[body] is this instance's own: change it there")
         return self
+
+
+class VehicleOverrideError(ValueError):
+    """Overrides that do not fit their vehicle; ``messages`` are 'field.path: what was expected'
+    with paths inside the overrides table."""
+
+    def __init__(self, messages: list[str]):
+        self.messages = messages
+        super().__init__("; ".join(messages))
+
+
+def merge_vehicle_overrides(base: dict[str, Any], overrides: dict[str, Any], where: str = "") -> dict[str, Any]:
+    """A copy of ``base`` (a vehicle definition as TOML-like dicts) with ``overrides`` deep-merged:
+    a table merges into a table key by key; a table given for a list of named tables (appendages,
+    wheels, sensors, actuators) merges into the entries it names (``sensors.gyro.bias_deg_h``); any
+    other value replaces the one there (a list as a whole). Raises :class:`VehicleOverrideError`
+    for a name that no entry has; an unknown field is left to the schema (whose error names it)."""
+    merged = copy.deepcopy(base)
+    problems: list[str] = []
+    for key, value in overrides.items():
+        path = f"{where}.{key}" if where else str(key)
+        current = merged.get(key)
+        if isinstance(value, dict) and isinstance(current, dict):
+            try:
+                merged[key] = merge_vehicle_overrides(current, value, path)
+            except VehicleOverrideError as exc:
+                problems += exc.messages
+        elif isinstance(value, dict) and isinstance(current, list) and current \
+                and all(isinstance(item, dict) and "name" in item for item in current):
+            names = [item["name"] for item in current]
+            for name, change in value.items():
+                if name not in names:
+                    problems.append(f"{path}.{name}: no entry named {name!r} (entries: {', '.join(names)})")
+                elif not isinstance(change, dict):
+                    problems.append(f"{path}.{name}: expected a table of the fields to change")
+                else:
+                    index = names.index(name)
+                    try:
+                        current[index] = merge_vehicle_overrides(current[index], change, f"{path}.{name}")
+                    except VehicleOverrideError as exc:
+                        problems += exc.messages
+        else:
+            merged[key] = copy.deepcopy(value)
+    if problems:
+        raise VehicleOverrideError(problems)
+    return merged
+
+
+def _named_entries(base: dict[str, Any], overrides: dict[str, Any]) -> list[tuple[str, int, str]]:
+    """(list field, index, name) of the entries that overrides change by name (for error paths)."""
+    out = []
+    for key, value in overrides.items():
+        entries = base.get(key)
+        if isinstance(value, dict) and isinstance(entries, list):
+            names = [item.get("name") for item in entries if isinstance(item, dict)]
+            out += [(key, names.index(name), name) for name in value if name in names]
+    return out
 
 
 SolverName = Literal["dopri5", "rk67", "rk44", "generalized_alpha"]
@@ -753,13 +818,16 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "joints", "pointing", "rendezvous")
+              "power_balance", "elastic", "joints", "pointing", "relative", "rendezvous")
 
 
 class OutputsSection(Section):
     plots: list[Literal[PLOT_NAMES]] = list(PLOT_NAMES)  # type: ignore[valid-type]
     csv_channels: list[str] = Field(default_factory=list, description="channels also written to CSV, "
                                     "as 'spacecraft/channel'")
+    relative_to: str | list[Annotated[list[str], Field(min_length=2, max_length=2)]] | None = Field(
+        None, description="relative-motion channels: the chief's name (every other spacecraft is a deputy), "
+                          "or [[chief, deputy], ...] pairs (a deputy in one pair at most)")
 
 
 class Scenario(Section):
@@ -809,7 +877,14 @@ class Scenario(Section):
                 known = ", ".join(sorted(self.vehicles)) or "none defined"
                 problems.append(f"{where}.vehicle: no [vehicles.{sc.vehicle}] table (known: {known})")
             problems += _orbit_problems(f"{where}.orbit", sc.orbit, self.central_body.planet())
-            if sc.vehicle is None or sc.vehicle in self.vehicles:
+            resolved = sc.vehicle is None or sc.vehicle in self.vehicles
+            if resolved and sc.vehicle_overrides:
+                try:
+                    self.vehicle_of(sc)
+                except VehicleOverrideError as exc:
+                    problems += [f"{where}.vehicle_overrides.{m}" for m in exc.messages]
+                    resolved = False
+            if resolved:
                 if self.vehicle_of(sc).is_tree and self.simulation.solver == "generalized_alpha":
                     problems.append(f"{where}: its moving joints and wheels are built as a kinematic tree (no "
                                     "constraints); simulation.solver must be an explicit one (rk44, rk67, dopri5)")
@@ -821,7 +896,7 @@ class Scenario(Section):
                     if load.type == "wheel_torque" and load.wheel not in wheels:
                         problems.append(f"{where}.loads[{j}].wheel: no wheel {load.wheel!r} on this spacecraft "
                                         f"(wheels: {', '.join(wheels) or 'none'})")
-            body = self.vehicle_of(sc).body if sc.vehicle is None or sc.vehicle in self.vehicles else None
+            body = self.vehicle_of(sc).body if resolved else None
             if body is not None and body.surface is None:
                 env = self.environment
                 needs = [what for what, on in (("the atmosphere", env.atmosphere.model != "none"),
@@ -830,27 +905,101 @@ class Scenario(Section):
                     problems.append(f"{where}: {' and '.join(needs)} act on surfaces, but its body has no "
                                     "[surface] table (cannonball, facets or mesh)")
         problems += _environment_problems(self)
+        problems += _relative_to_problems(self)
         problems += _update_instant_problems(self, self.simulation.duration_s)
-        for name, vehicle in self.vehicles.items():
+        for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
-                    problems.append(f"vehicles.{name}.sensors[{k}]: a magnetometer needs "
+                    problems.append(f"{table}.sensors[{k}]: a magnetometer needs "
                                     "environment.magnetic_field (dipole or igrf)")
         for k, sc in enumerate(self.spacecraft):
-            if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles):
+            if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles) \
+                    and not _overrides_fail(self, sc):
                 problems += _gnc_problems(f"spacecraft[{k}].gnc", sc.gnc, self.vehicle_of(sc), self.environment)
-            if sc.vehicle is None or sc.vehicle in self.vehicles:  # targets of relative sensors and navigation
+            if (sc.vehicle is None or sc.vehicle in self.vehicles) and not _overrides_fail(self, sc):
+                # targets of relative sensors and navigation
                 problems += relative_problems(f"spacecraft[{k}]", self.vehicle_of(sc).sensors, sc.vehicle, sc.name,
                                               sc.gnc, names)
         if problems:
             raise PydanticCustomError("scenario", "{problems}", {"problems": "\n".join(problems)})
         return self
 
+    def relative_pairs(self) -> list[tuple[str, str]]:
+        """(chief, deputy) name pairs of the relative-motion outputs (``outputs.relative_to``)."""
+        given = self.outputs.relative_to
+        if given is None:
+            return []
+        if isinstance(given, str):
+            return [(given, sc.name) for sc in self.spacecraft if sc.name != given]
+        return [(chief, deputy) for chief, deputy in given]
+
     def vehicle_of(self, sc: SpacecraftInstance) -> VehicleDefinition:
-        """The definition a spacecraft instance is built from."""
+        """The definition a spacecraft instance is built from: its inline body, its vehicle, or a
+        copy of its vehicle with its ``vehicle_overrides`` merged in and validated (raises
+        :class:`VehicleOverrideError` with paths inside the overrides when they do not fit)."""
         if sc.body is not None:
             return VehicleDefinition(body=sc.body)
-        return self.vehicles[sc.vehicle]
+        vehicle = self.vehicles[sc.vehicle]
+        if not sc.vehicle_overrides:
+            return vehicle
+        from pydantic import ValidationError
+
+        from .loader import format_validation_error
+
+        base = vehicle.model_dump(exclude_unset=True)
+        data = merge_vehicle_overrides(base, sc.vehicle_overrides)
+        try:
+            return VehicleDefinition.model_validate(data)
+        except ValidationError as exc:
+            messages = format_validation_error(exc, data, root=VehicleDefinition)
+            for field, index, name in _named_entries(base, sc.vehicle_overrides):
+                messages = [m.replace(f"{field}[{index}]", f"{field}.{name}", 1) if m.startswith(f"{field}[{index}]")
+                            else m for m in messages]
+            raise VehicleOverrideError(messages) from None
+
+    def vehicle_tables(self) -> list[tuple[str, VehicleDefinition]]:
+        """(field path, definition) of every vehicle a check must see: each [vehicles] table, and
+        the overridden copy of each instance with vehicle_overrides (those that validate)."""
+        tables = [(f"vehicles.{name}", vehicle) for name, vehicle in self.vehicles.items()]
+        for k, sc in enumerate(self.spacecraft):
+            if sc.vehicle_overrides and sc.vehicle in self.vehicles:
+                with contextlib.suppress(VehicleOverrideError):  # reported by the scenario's own checks
+                    tables.append((f"spacecraft[{k}].vehicle_overrides", self.vehicle_of(sc)))
+        return tables
+
+
+def _overrides_fail(scenario: Scenario, sc: SpacecraftInstance) -> bool:
+    try:
+        scenario.vehicle_of(sc)
+    except VehicleOverrideError:
+        return True
+    return False
+
+
+def _relative_to_problems(scenario: Scenario) -> list[str]:
+    """outputs.relative_to names spacecraft of the scenario, each deputy once, no spacecraft its own chief."""
+    given = scenario.outputs.relative_to
+    if given is None:
+        return []
+    names = [sc.name for sc in scenario.spacecraft]
+    known = ", ".join(names)
+    pairs = [(given, None)] if isinstance(given, str) else [tuple(pair) for pair in given]
+    problems = []
+    for k, pair in enumerate(pairs):
+        where = "outputs.relative_to" + ("" if isinstance(given, str) else f"[{k}]")
+        for name in pair:
+            if name is not None and name not in names:
+                problems.append(f"{where}: no spacecraft {name!r} (spacecraft: {known})")
+        if pair[0] == pair[1]:
+            problems.append(f"{where}: {pair[0]!r} cannot be its own chief")
+    deputies = [pair[1] for pair in pairs if pair[1] is not None]
+    repeated = sorted({d for d in deputies if deputies.count(d) > 1})
+    if repeated:
+        problems.append(f"outputs.relative_to: a deputy has one chief; named as a deputy more than once: "
+                        f"{', '.join(repeated)}")
+    if isinstance(given, str) and len(names) < 2:
+        problems.append("outputs.relative_to: relative motion needs a second spacecraft")
+    return problems
 
 
 def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: EnvironmentSection) -> list[str]:
@@ -916,7 +1065,7 @@ def _environment_problems(scenario: Scenario) -> list[str]:
     ephemeris = env.ephemeris or ("low_order" if planet.name == "earth" else "de421")
     needs_sun = env.solar_radiation.pressure or "sun" in env.third_body.bodies
     # a Sun sensor or Sun pointing about a body with no place for the Sun would never see it
-    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for vehicle in scenario.vehicles.values()
+    needs_sun = needs_sun or any(sensor.type == "sun_sensor" for _, vehicle in scenario.vehicle_tables()
                                  for sensor in vehicle.sensors) or any(
         mode.guidance == "sun" for sc in scenario.spacecraft if sc.gnc is not None for mode in sc.gnc.modes)
     if ephemeris == "low_order":
