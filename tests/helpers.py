@@ -5,6 +5,8 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import numpy as np
+
 from ggncs_mb.scenario import Scenario, scenario_from_dict
 
 BASE: dict[str, Any] = {
@@ -49,3 +51,16 @@ def run_in_memory(scenario: Scenario):
     summary = Simulation(built).run(recorder, progress=False)
     assert summary.status == "completed"
     return built, recorder
+
+
+def hand_built_relative_state(r_t, v_t, r_c, v_c):
+    """rho_L, rhodot_L (m, m/s) of a chaser about a target in the target's LVLH frame, written here
+    from the frame's definition (z_L = -r/|r|, y_L = -h/|h|, x_L = y_L x z_L; L turns at |h|/r^2
+    about -y_L) as the tests' independent reference, not through the project's frames."""
+    z = -r_t / np.linalg.norm(r_t)
+    h = np.cross(r_t, v_t)
+    y = -h / np.linalg.norm(h)
+    c_li = np.array([np.cross(y, z), y, z])
+    omega_l = np.array([0.0, -np.linalg.norm(h) / (r_t @ r_t), 0.0])
+    rho = c_li @ (r_c - r_t)
+    return rho, c_li @ (v_c - v_t) - np.cross(omega_l, rho)

@@ -35,6 +35,7 @@ from ggncs_mb.avionics.translation_guidance import (
     StraightLineApproach,
     WaypointTransfers,
 )
+from tests.helpers import hand_built_relative_state
 
 MU = 3.986004418e14
 RADIUS = 6378137.0 + 450e3
@@ -90,17 +91,6 @@ def test_targeted_transfer_reaches_its_point_under_the_cw_equations():
     assert sol.y[3:, -1] + dv2 == pytest.approx(np.zeros(3), abs=1e-9)
 
 
-def relative_state_L(r_t, v_t, r_c, v_c):
-    """The chaser's position and velocity in the target's LVLH frame (rotating), written here."""
-    z = -r_t / np.linalg.norm(r_t)
-    h = np.cross(r_t, v_t)
-    y = -h / np.linalg.norm(h)
-    c_li = np.array([np.cross(y, z), y, z])
-    omega_l = np.array([0.0, -np.linalg.norm(h) / (r_t @ r_t), 0.0])
-    rho = c_li @ (r_c - r_t)
-    return rho, c_li @ (v_c - v_t) - np.cross(omega_l, rho), c_li
-
-
 def two_body(t_end, *states):
     def rhs(_, x):
         out = []
@@ -127,7 +117,7 @@ def nonlinear_miss(scale):
     r_c = r_t + c_il @ rho0
     v_c = v_t + np.cross(omega_i, r_c - r_t) + c_il @ dv1  # at rest in L, then the first impulse
     end = two_body(t, r_t, v_t, r_c, v_c)
-    rho, _, _ = relative_state_L(end[:3], end[3:6], end[6:9], end[9:12])
+    rho, _ = hand_built_relative_state(end[:3], end[3:6], end[6:9], end[9:12])
     return float(np.linalg.norm(rho - rho_f))
 
 

@@ -23,7 +23,7 @@ from scipy.linalg import expm
 
 from ggncs_mb.scenario import scenario_from_dict
 from ggncs_mb.scenario.loader import ScenarioError
-from tests.helpers import run_in_memory, scenario_dict
+from tests.helpers import hand_built_relative_state, run_in_memory, scenario_dict
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "rendezvous.toml"
 MU = 3.986004418e14
@@ -42,14 +42,7 @@ def fehse_a(n):
 def true_relative_state(rec, k, chaser="chaser", target="target"):
     """rho_L, rhodot_L of the chaser about the target at output sample k, from the truth."""
     r_t, v_t = rec[f"{target}/position_I"][k], rec[f"{target}/velocity_I"][k]
-    r_c, v_c = rec[f"{chaser}/position_I"][k], rec[f"{chaser}/velocity_I"][k]
-    z = -r_t / np.linalg.norm(r_t)
-    h = np.cross(r_t, v_t)
-    y = -h / np.linalg.norm(h)
-    c_li = np.array([np.cross(y, z), y, z])
-    omega_l = np.array([0.0, -np.linalg.norm(h) / (r_t @ r_t), 0.0])
-    rho = c_li @ (r_c - r_t)
-    return rho, c_li @ (v_c - v_t) - np.cross(omega_l, rho)
+    return hand_built_relative_state(r_t, v_t, rec[f"{chaser}/position_I"][k], rec[f"{chaser}/velocity_I"][k])
 
 
 def six_dof_thrusters():

@@ -31,7 +31,7 @@ from .actuators import WheelSpec, torque_distribution
 from .control import MomentumDumping, PidController, attitude_error
 from .guidance import AttitudeReference, NadirPointing, NavigationState, Slew, rotation_matrix
 from .mission import MissionManager
-from .ports import Commands, Measurement
+from .ports import Commands, Measurement, newest_valid
 from .relative_navigation import FilteredRelativeNavigation, RelativeNavigationState
 from .translation_gnc import TRANSLATION_CHANNELS
 
@@ -105,13 +105,6 @@ def propagate_two_body(r_I: FloatArray, v_I: FloatArray, dt: float, mu: float, m
     return r, v
 
 
-def _newest_valid(items: list[Measurement]) -> Measurement | None:
-    for item in reversed(items):
-        if item.valid:
-            return item
-    return None
-
-
 @dataclass
 class IdealAttitudeNavigation:
     """The attitude from the star tracker as measured, the rate from the gyro as measured; while the
@@ -124,10 +117,10 @@ class IdealAttitudeNavigation:
     t: float | None = None
 
     def update(self, t: float, measurements: Mapping[str, list[Measurement]]) -> None:
-        rate = _newest_valid(measurements.get(self.gyro, []))
+        rate = newest_valid(measurements.get(self.gyro, []))
         if rate is not None:
             self.omega_B = np.asarray(rate.value, dtype=float)
-        fix = _newest_valid(measurements.get(self.star_tracker, []))
+        fix = newest_valid(measurements.get(self.star_tracker, []))
         if fix is not None:
             self.q_IB, self.t = np.asarray(fix.value, dtype=float), fix.t
         if self.q_IB is not None and self.t is not None and t > self.t:
@@ -184,7 +177,7 @@ class IdealOrbitNavigation:
 
     def update(self, t: float, measurements: Mapping[str, list[Measurement]], specific_force_I: FloatArray | None
                ) -> None:
-        newest = _newest_valid(measurements.get(self.gps, []))
+        newest = newest_valid(measurements.get(self.gps, []))
         if newest is not None:
             self.fix = (newest.t, newest.value[:3].copy(), newest.value[3:6].copy())
         if self.fix is not None:
@@ -313,7 +306,7 @@ class LibraryGnc:
         speeds: dict[str, float] = {}
         momentum = np.zeros(3)
         for name, wheels in self.config.wheel_assemblies.items():
-            newest = _newest_valid(measurements.get(name, []))
+            newest = newest_valid(measurements.get(name, []))
             if newest is None:
                 continue
             for wheel, speed in zip(wheels, newest.value, strict=True):
@@ -323,11 +316,11 @@ class LibraryGnc:
 
     def step(self, t: float, measurements: Mapping[str, list[Measurement]]) -> Commands:
         if self.magnetometer is not None:
-            newest = _newest_valid(measurements.get(self.magnetometer, []))
+            newest = newest_valid(measurements.get(self.magnetometer, []))
             if newest is not None:
                 self._field_B = np.asarray(newest.value, dtype=float)
         if self.accelerometer is not None:
-            newest = _newest_valid(measurements.get(self.accelerometer, []))
+            newest = newest_valid(measurements.get(self.accelerometer, []))
             if newest is not None:
                 self._specific_force_B = np.asarray(newest.value, dtype=float)
         self.attitude_navigation.update(t, measurements)

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..frames.orbital import lvlh_angular_velocity, lvlh_matrix
 from ..frames.quaternion import matrix_to_quat, quat_conjugate, quat_from_axis_angle, quat_multiply, quat_normalize
+from .profiles import trapezoid_duration, trapezoid_profile
 
 FloatArray = NDArray[np.float64]
 
@@ -133,29 +134,12 @@ class Slew:
     def duration(self) -> float:
         if self._start is None:
             return 0.0
-        angle = self._start[3]
-        accel_time = min(self.max_rate / self.max_acceleration, math.sqrt(angle / self.max_acceleration))
-        coast = max(0.0, angle - self.max_acceleration * accel_time**2) / self.max_rate if angle > 0 else 0.0
-        return 2.0 * accel_time + coast
+        return trapezoid_duration(self._start[3], self.max_rate, self.max_acceleration)
 
     def profile(self, tau: float) -> tuple[float, float, float]:
         """Angle (rad), rate (rad/s) and acceleration (rad/s^2) at time tau into the slew."""
         assert self._start is not None
-        angle, a = self._start[3], self.max_acceleration
-        peak = min(self.max_rate, math.sqrt(angle * a))
-        ramp = peak / a
-        coast = max(0.0, (angle - peak * ramp) / peak) if peak > 0 else 0.0
-        total = 2.0 * ramp + coast
-        if tau <= 0.0:
-            return 0.0, 0.0, 0.0
-        if tau < ramp:
-            return 0.5 * a * tau**2, a * tau, a
-        if tau < ramp + coast:
-            return 0.5 * a * ramp**2 + peak * (tau - ramp), peak, 0.0
-        if tau < total:
-            left = total - tau
-            return angle - 0.5 * a * left**2, a * left, -a
-        return angle, 0.0, 0.0
+        return trapezoid_profile(self._start[3], self.max_rate, self.max_acceleration, tau)
 
     def reference(self, t: float, nav: NavigationState) -> AttitudeReference:
         if self._start is None:

@@ -76,6 +76,14 @@ class Measurement:
     valid: bool = True
 
 
+def newest_valid(items: list[Measurement]) -> Measurement | None:
+    """The newest valid measurement of a sensor's list (oldest first), None when none is valid."""
+    for item in reversed(items):
+        if item.valid:
+            return item
+    return None
+
+
 @dataclass
 class Commands:
     """What a GNC asks of the actuators in one cycle (absent fields: nothing asked).

@@ -39,9 +39,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dpotrf, dpotrs
 
-from ..frames.rotation import cross3
+from ..frames.orbital import lvlh_frame
+from ..frames.relative import relative_state_L as relative_state_of_deputy_L
+from ..frames.rotation import cross3, skew
 from .navigation import OrbitFilter, _accel, _gradient
-from .ports import Measurement
+from .ports import Measurement, newest_valid
 
 FloatArray = NDArray[np.float64]
 
@@ -105,30 +107,11 @@ class GravityModel:
         return _gradient(x, y, z, self.mu, self.k, *self.pole_I)
 
 
-def _skew(w: FloatArray) -> FloatArray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def lvlh_frame(r_I: ArrayLike, v_I: ArrayLike, a_I: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
-    """C_LI and omega_L (rad/s, L relative to I in L) of the LVLH frame of the orbit state r_I (m),
-    v_I (m/s) with acceleration a_I (m/s^2, I; None: no out-of-plane rate term)."""
-    r = np.asarray(r_I, dtype=float)
-    v = np.asarray(v_I, dtype=float)
-    h = cross3(r, v)
-    hn = math.sqrt(float(h @ h))
-    rn2 = float(r @ r)
-    z = -r / math.sqrt(rn2)
-    y = -h / hn
-    C_LI = np.array([cross3(y, z), y, z])
-    wz = 0.0 if a_I is None else math.sqrt(rn2) * float(np.asarray(a_I, dtype=float) @ y) / hn
-    return C_LI, np.array([0.0, -hn / rn2, wz])
-
-
 def lvlh_transform(C_LI: FloatArray, omega_L: FloatArray) -> FloatArray:
     """T (6x6) with [rho_L, rhodot_L] = T [dr_I, dv_I]: [[C, 0], [-[omega_L x] C, C]]."""
     T = np.zeros((6, 6))
     T[:3, :3] = T[3:, 3:] = C_LI
-    T[3:, :3] = -_skew(omega_L) @ C_LI
+    T[3:, :3] = -skew(omega_L) @ C_LI
     return T
 
 
@@ -136,7 +119,7 @@ def lvlh_transform_inverse(C_LI: FloatArray, omega_L: FloatArray) -> FloatArray:
     """T^-1 (6x6): [dr_I, dv_I] = T^-1 [rho_L, rhodot_L] = [[C^T, 0], [C^T [omega_L x], C^T]]."""
     Ti = np.zeros((6, 6))
     Ti[:3, :3] = Ti[3:, 3:] = C_LI.T
-    Ti[3:, :3] = C_LI.T @ _skew(omega_L)
+    Ti[3:, :3] = C_LI.T @ skew(omega_L)
     return Ti
 
 
@@ -145,11 +128,8 @@ def relative_state_L(r_chaser_I: ArrayLike, v_chaser_I: ArrayLike, r_target_I: A
     """(rho_L, rhodot_L, C_LI, omega_L) of a chaser relative to a target (all inputs m, m/s, in I);
     ``gravity`` gives the target's acceleration for omega_L's out-of-plane term (None: left out)."""
     a_t = None if gravity is None else gravity.acceleration(r_target_I)
-    C_LI, omega_L = lvlh_frame(r_target_I, v_target_I, a_t)
-    dr = np.asarray(r_chaser_I, dtype=float) - np.asarray(r_target_I, dtype=float)
-    dv = np.asarray(v_chaser_I, dtype=float) - np.asarray(v_target_I, dtype=float)
-    rho = C_LI @ dr
-    return rho, C_LI @ dv - cross3(omega_L, rho), C_LI, omega_L
+    rho, rhodot = relative_state_of_deputy_L(r_target_I, v_target_I, r_chaser_I, v_chaser_I, a_t)
+    return rho, rhodot, *lvlh_frame(r_target_I, v_target_I, a_t)
 
 
 def chaser_state_I(rho_L: ArrayLike, rhodot_L: ArrayLike, r_target_I: ArrayLike, v_target_I: ArrayLike,
@@ -161,13 +141,6 @@ def chaser_state_I(rho_L: ArrayLike, rhodot_L: ArrayLike, r_target_I: ArrayLike,
     rho = np.asarray(rho_L, dtype=float)
     return (np.asarray(r_target_I, dtype=float) + C_LI.T @ rho,
             np.asarray(v_target_I, dtype=float) + C_LI.T @ (np.asarray(rhodot_L, dtype=float) + cross3(omega_L, rho)))
-
-
-def _newest_valid(items: list[Measurement]) -> Measurement | None:
-    for item in reversed(items):
-        if item.valid:
-            return item
-    return None
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -194,7 +167,7 @@ class IdealRelativeNavigation:
     def update(self, t: float, measurements: Mapping[str, list[Measurement]], r_I: FloatArray | None,
                v_I: FloatArray | None, **_: Any) -> RelativeNavigationState | None:
         """The estimate at ``t`` from the chaser's own orbit estimate (r_I, v_I at t; None: none yet)."""
-        newest = _newest_valid(measurements.get(self.relative_gps, []))
+        newest = newest_valid(measurements.get(self.relative_gps, []))
         if newest is not None:
             self.fix = (newest.t, np.asarray(newest.value[:3], dtype=float), np.asarray(newest.value[3:6], dtype=float))
         if self.fix is None or r_I is None or v_I is None:
@@ -437,7 +410,7 @@ class RelativeNavigationFilter:
         if geometry.range_rate:
             w_I = -C_IL @ (rhodot + cross3(w, rho)) - C_IB @ cross3(omega_B, geometry.position_B)
             rr = float(u_I @ w_I) / rng
-            d_rho = (w_I / rng - rr * u_I / rng**2) @ (-C_IL) + (u_I / rng) @ (-C_IL @ _skew(w))
+            d_rho = (w_I / rng - rr * u_I / rng**2) @ (-C_IL) + (u_I / rng) @ (-C_IL @ skew(w))
             d_rhodot = (u_I / rng) @ (-C_IL)
             rows.append(np.concatenate([d_rho, d_rhodot]))
             pred.append(rr)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .cw import cw_propagate, cw_propagate_thrust, cw_two_impulse, free_acceleration_L
+from .profiles import trapezoid_duration, trapezoid_profile
 
 FloatArray = NDArray[np.float64]
 
@@ -103,27 +104,11 @@ class StraightLineApproach:
 
     def profile(self, tau: float) -> tuple[float, float, float]:
         """Distance (m), speed (m/s) and acceleration (m/s^2) along the line tau seconds in."""
-        length, a = self.length_m, self.acceleration_m_s2
-        peak = min(self.speed_m_s, math.sqrt(length * a))
-        ramp = peak / a
-        cruise = (length - peak * ramp) / peak if peak > 0.0 else 0.0
-        total = 2.0 * ramp + cruise
-        if tau <= 0.0:
-            return 0.0, 0.0, 0.0
-        if tau < ramp:
-            return 0.5 * a * tau**2, a * tau, a
-        if tau < ramp + cruise:
-            return 0.5 * a * ramp**2 + peak * (tau - ramp), peak, 0.0
-        if tau < total:
-            left = total - tau
-            return length - 0.5 * a * left**2, a * left, -a
-        return length, 0.0, 0.0
+        return trapezoid_profile(self.length_m, self.speed_m_s, self.acceleration_m_s2, tau)
 
     @property
     def duration_s(self) -> float:
-        length, a = self.length_m, self.acceleration_m_s2
-        peak = min(self.speed_m_s, math.sqrt(length * a))
-        return 2.0 * peak / a + ((length - peak * peak / a) / peak if peak > 0.0 else 0.0)
+        return trapezoid_duration(self.length_m, self.speed_m_s, self.acceleration_m_s2)
 
     def reference(self, t: float, n: float) -> TranslationReference:
         length = self.length_m
