@@ -153,7 +153,9 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
         actuator_load = spacecraft_build.add_actuator_load(mbs) if _has_avionics(vehicle, instance) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, spacecraft_build, held, actuator_load=actuator_load,
                                                 build_reason=choice.reason))
-    built_links = add_links(mbs, {sc.name: sc.build.ports for sc in built_spacecraft}, links)
+    scenario_links, port_positions_B = scenario_link_specs(scenario, built_spacecraft)
+    built_links = add_links(mbs, {sc.name: sc.build.ports for sc in built_spacecraft}, [*scenario_links, *links],
+                            port_positions_B)
 
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
@@ -166,6 +168,30 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
                         ephemeris, probe, ctx.keep_alive, built_links)
     built.system_outputs = system_outputs(built)
     return built
+
+
+def scenario_link_specs(scenario: Scenario, built_spacecraft: Sequence[BuiltSpacecraft]
+                        ) -> tuple[list[LinkSpec], dict[tuple[str, str], np.ndarray]]:
+    """The links of the scenario's ``[[links]]`` tables (:mod:`ggncs_mb.links`) and the positions of
+    the docking ports they join, in their central body's B frame (m, from its centre of mass: the
+    port's ``position_G_m`` less the central body's centre of mass in G; B's axes are G's)."""
+    from .links import link_class
+    from .links.base import PortRef
+
+    by_name = {sc.name: sc for sc in built_spacecraft}
+    instances = {instance.name: instance for instance in scenario.spacecraft}
+    specs, positions = [], {}
+    for section in scenario.links:
+        refs, ports = [], []
+        for ref in (section.chaser_port, section.target_port):
+            sc_name, port_name = ref.split(".")
+            port = next(p for p in scenario.vehicle_of(instances[sc_name]).docking_ports if p.name == port_name)
+            positions[(sc_name, port_name)] = np.asarray(port.position_G_m, dtype=float) - by_name[sc_name].build.com_G
+            refs.append(PortRef(sc_name, port_name))
+            ports.append(port)
+        link = link_class(section.type).from_section(section, *ports)
+        specs.append(LinkSpec(link, *refs))
+    return specs, positions
 
 
 def system_outputs(built: BuiltSystem) -> list[SystemGroup]:

@@ -46,6 +46,19 @@ class Ports:
             raise KeyError(f"no port {name!r} (ports: {', '.join(markers)})")
         return markers[name]
 
+    def rigid_marker_at(self, mbs: exu.MainSystem, position_B: FloatArray) -> int:
+        """A new rigid-body marker on the central body at ``position_B`` (m, in B from the central
+        body's centre of mass: the node's body frame; B's axes are G's, so a point given in G is
+        ``position_G - com_G``). Its axes are B's: a port frame's orientation goes into the link.
+        Left out: a kinematic tree's central body (a ``MarkerKinematicTreeRigid`` there costs about
+        12 us per step and its link frame is not B at the centre of mass)."""
+        from exudyn.utilities import MarkerBodyRigid
+
+        if self.node is None:
+            raise NotImplementedError("a port marker on a kinematic-tree spacecraft is left out for now")
+        return int(mbs.AddMarker(MarkerBodyRigid(bodyNumber=self.body,
+                                                 localPosition=[float(c) for c in position_B])))
+
 
 @dataclass
 class BuildContext:

@@ -2,9 +2,8 @@
 
 A system is spacecraft plus links. A link kind is one module here with a class following
 :class:`~.base.Link` (attach to two ports, add its exudyn items, its channels, switched on and off
-at events), registered in :data:`LINKS` under the key a scenario names it by. No link kind ships
-yet; the docking links (a 6-axis spring-damper switched on at capture, a rigid joint activated at an
-event) are the next to come.
+at events), registered in :data:`LINKS` under the key a scenario names it by. Kinds: 'docking'
+(:mod:`.docking`, a 6-axis spring-damper between two port frames switched on at capture).
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ import importlib
 from .base import BuiltLink, Link, LinkSpec, PortRef, add_links
 
 # link kind -> "module:class" (imported when first used)
-LINKS: dict[str, str] = {}
+LINKS: dict[str, str] = {"docking": "ggncs_mb.links.docking:DockingLink"}
 
 
 def link_class(kind: str) -> type:

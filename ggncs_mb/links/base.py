@@ -17,7 +17,7 @@ FloatArray = NDArray[np.float64]
 @dataclass(frozen=True)
 class PortRef:
     """A port of a spacecraft by names: ``spacecraft`` and ``port`` ('body' or 'com',
-    :meth:`ggncs_mb.builds.base.Ports.marker`)."""
+    :meth:`ggncs_mb.builds.base.Ports.marker`, or a docking port's name)."""
 
     spacecraft: str
     port: str = "body"
@@ -81,17 +81,24 @@ class BuiltLink:
         return {f"link_{self.link.name}_{key}": value for key, value in self.link.sample(mbs).items()}
 
 
-def add_links(mbs: Any, ports: Mapping[str, Any], specs: Sequence[LinkSpec]) -> list[BuiltLink]:
+def add_links(mbs: Any, ports: Mapping[str, Any], specs: Sequence[LinkSpec],
+              port_positions_B: Mapping[tuple[str, str], FloatArray] | None = None) -> list[BuiltLink]:
     """Add each link between the ports it names (``ports``: spacecraft name -> its build's
-    :class:`ggncs_mb.builds.base.Ports`)."""
+    :class:`ggncs_mb.builds.base.Ports`; ``port_positions_B``: (spacecraft, port name) -> the
+    named port's position in B (m, from the central body's centre of mass), for ports other than
+    'body' and 'com': a rigid-body marker is added there)."""
     out = []
+    named = port_positions_B or {}
     for spec in specs:
         markers = []
         for ref in (spec.first, spec.second):
             if ref.spacecraft not in ports:
                 raise KeyError(f"link {spec.link.name!r}: no spacecraft {ref.spacecraft!r} "
                                f"(spacecraft: {', '.join(ports)})")
-            markers.append(ports[ref.spacecraft].marker(ref.port))
+            if (ref.spacecraft, ref.port) in named:
+                markers.append(ports[ref.spacecraft].rigid_marker_at(mbs, named[(ref.spacecraft, ref.port)]))
+            else:
+                markers.append(ports[ref.spacecraft].marker(ref.port))
         spec.link.add(mbs, *markers)
         out.append(BuiltLink(spec, *markers))
     return out

@@ -35,6 +35,7 @@ from ..frames.quaternion import matrix_to_quat
 from ..frames.rotation import EULER_SEQUENCES, euler_to_matrix
 from ..frames.time import TimeScaleError, parse_utc
 from .avionics_schema import ActuatorSection, GncSection, SensorSection, relative_problems
+from .docking_schema import DockingLinkSection, DockingPortSection
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 
 MAX_BODY_RATE_DEG_S = 36_000.0  # 100 revolutions per second; the fastest spin-stabilised craft turn at ~1
@@ -523,9 +524,14 @@ class VehicleDefinition(Section):
     wheels: list[WheelSection] = Field(default_factory=list)
     sensors: list[SensorSection] = Field(default_factory=list)
     actuators: list[ActuatorSection] = Field(default_factory=list)
+    docking_ports: list[DockingPortSection] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _unique_names(self) -> VehicleDefinition:
+        ports = [p.name for p in self.docking_ports]
+        if len(set(ports)) < len(ports):
+            raise PydanticCustomError("port", "docking port names must be unique; repeated: {names}",
+                                      {"names": ", ".join(sorted({n for n in ports if ports.count(n) > 1}))})
         names = [a.name for a in self.appendages] + [w.name for w in self.wheels]
         duplicated = sorted({n for n in names if names.count(n) > 1})
         if duplicated:
@@ -839,6 +845,7 @@ class Scenario(Section):
     spacecraft: list[SpacecraftInstance] = Field(min_length=1)
     simulation: SimulationSection
     outputs: OutputsSection = OutputsSection()
+    links: list[DockingLinkSection] = Field(default_factory=list)
     _base_dir: Path | None = PrivateAttr(None)
     _allow_user_code: bool = PrivateAttr(False)
 
@@ -907,6 +914,7 @@ class Scenario(Section):
         problems += _environment_problems(self)
         problems += _relative_to_problems(self)
         problems += _update_instant_problems(self, self.simulation.duration_s)
+        problems += _link_problems(self)
         for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
@@ -1128,3 +1136,31 @@ def _orbit_problems(where: str, orbit: KeplerOrbit | CartesianOrbit, planet: Pla
         return [f"{where}.position_km: |r| = {radius / 1e3:.3f} km is inside {planet.name} "
                 f"(polar radius {surface / 1e3:.3f} km)"]
     return []
+
+
+def _link_problems(scenario: Scenario) -> list[str]:
+    """Each [[links]] entry names ports that exist, on spacecraft that can carry a port marker."""
+    problems = []
+    by_name = {sc.name: sc for sc in scenario.spacecraft}
+    names = [link.link_name for link in scenario.links]
+    for k, link in enumerate(scenario.links):
+        if names.count(link.link_name) > 1:
+            problems.append(f"links[{k}].name: {link.link_name!r} is used by more than one link")
+        for key in ("chaser_port", "target_port"):
+            sc_name, port = getattr(link, key).split(".")
+            where = f"links[{k}].{key}"
+            if sc_name not in by_name:
+                problems.append(f"{where}: no spacecraft {sc_name!r} (spacecraft: {', '.join(by_name)})")
+                continue
+            sc = by_name[sc_name]
+            if (sc.vehicle is not None and sc.vehicle not in scenario.vehicles) or _overrides_fail(scenario, sc):
+                continue
+            vehicle = scenario.vehicle_of(sc)
+            ports = [p.name for p in vehicle.docking_ports]
+            if port not in ports:
+                problems.append(f"{where}: spacecraft {sc_name!r} has no docking port {port!r} "
+                                f"(its ports: {', '.join(ports) or 'none'})")
+            elif vehicle.build_kind == "tree":
+                problems.append(f"{where}: spacecraft {sc_name!r} is built as a kinematic tree (moving rigid "
+                                "appendages or wheels); docking ports on a tree are left out for now")
+    return problems

@@ -1,0 +1,261 @@
+"""The docking link: a 6-axis spring-damper between a chaser's and a target's port frames, off until
+the relative state of the ports enters the capture envelope, optionally stiffened at a latch.
+
+Port frames (:mod:`ggncs_mb.scenario.docking_schema`): each port's z axis points out of its
+spacecraft along the docking axis; the ports are mated when the chaser's port frame turned 180 deg
+about its x axis (the frame C) coincides with the target's port frame P. Every relative quantity is
+the chaser port's relative to the target port, in P: position r_P = C_PE (p_c - p_t), attitude the
+rotation vector of C_PC, velocity v_P = C_PE (v_c - v_t - omega_t x (p_c - p_t)) (the rate seen in
+P), angular rate C_PE (omega_c - omega_t).
+
+exudyn item: one ``ObjectConnectorRigidBodySpringDamper`` (marker 0 the target port, marker 1 the
+chaser port, so its joint frame J0 is P), switched by its ``activeConnector`` flag and stiffened by
+setting its ``stiffness`` and ``damping``; nothing runs in Python at the solver's stages. Only the
+capture and latch checks run, at ``update_interval_s``.
+
+Measured limits (exudyn 1.13.6, tests/test_docking.py): the connector applies +-F at the two port
+points and +-T, not the couple (p_c - p_t) x F that a frame-indifferent spring would add; so the
+pair's angular momentum is conserved exactly only when the force is along p_c - p_t (an isotropic
+translational stiffness and no translational damping, or a motion along the docking axis through
+both ports); otherwise it drifts at second order in the port offset (a 10 cm offset, 0.1-0.3 kN/m:
+1e-1 of the momentum over 10 s). The ``useIntrinsicFormulation`` variant did not conserve either
+(1e-2). Its relative rotation is a Tait-Bryan angle set: the link is for small relative rotations.
+Left out: soft contact before capture (the ports pass through each other until captured), a rigid
+joint at latch (needs generalized-alpha; the latch is a stiffer spring), separation events, ports
+on appendages and on kinematic-tree spacecraft.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import exudyn as exu
+import numpy as np
+from exudyn.utilities import ObjectConnectorRigidBodySpringDamper
+from numpy.typing import NDArray
+
+from ..frames.quaternion import matrix_to_quat
+from ..outputs.channels import ChannelSpec
+
+FloatArray = NDArray[np.float64]
+C_FLIP = np.diag([1.0, -1.0, -1.0])  # 180 deg about x: the chaser's port frame turned to face the target's
+
+FREE, CAPTURED, LATCHED = 0, 1, 2
+
+
+def as_matrix6(values: Any) -> FloatArray:
+    """Six diagonal values or a 6x6 matrix as a 6x6 matrix."""
+    a = np.asarray(values, dtype=float)
+    return np.diag(a) if a.shape == (6,) else a.reshape(6, 6)
+
+
+def rotation_vector(C: FloatArray) -> FloatArray:
+    """The rotation vector (rad) of the rotation matrix C (from its quaternion, stable near 0 and pi)."""
+    q = matrix_to_quat(C)
+    q = q if q[0] >= 0.0 else -q
+    s = np.linalg.norm(q[1:])
+    if s < 1e-300:
+        return np.zeros(3)
+    return 2.0 * np.arctan2(s, q[0]) * q[1:] / s
+
+
+@dataclass(frozen=True)
+class CaptureEnvelope:
+    """The envelope in SI: lateral offset (m), axial distance (m, also the contact range),
+    misalignment (rad), lateral rate and closing-rate magnitude (m/s), angular rate (rad/s)."""
+
+    lateral: float
+    axial: float
+    misalignment: float
+    lateral_rate: float
+    axial_rate: float
+    angular_rate: float
+
+    @classmethod
+    def of(cls, section: Any) -> CaptureEnvelope:
+        return cls(section.lateral_m, section.axial_m, np.radians(section.misalignment_deg),
+                   section.lateral_rate_m_s, section.axial_rate_m_s, np.radians(section.angular_rate_deg_s))
+
+
+@dataclass(frozen=True)
+class Latch:
+    """When the captured link stiffens (after ``after`` s, or when the relative rates are below
+    ``below_rate`` m/s and ``below_angular_rate`` rad/s) and to what (6x6 matrices)."""
+
+    stiffness: FloatArray
+    damping: FloatArray | None = None
+    after: float | None = None
+    below_rate: float | None = None
+    below_angular_rate: float | None = None
+
+
+@dataclass(frozen=True)
+class RelativeState:
+    """The chaser port relative to the target port, all in the target port frame P."""
+
+    position_P: FloatArray
+    attitude_P: FloatArray  # rotation vector of C_PC (rad)
+    velocity_P: FloatArray
+    angular_rate_P: FloatArray
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {"relative_position_P_m": self.position_P.tolist(), "relative_attitude_P_rad": self.attitude_P.tolist(),
+                "relative_velocity_P_m_s": self.velocity_P.tolist(),
+                "relative_angular_rate_P_rad_s": self.angular_rate_P.tolist()}
+
+
+@dataclass
+class DockingLink:
+    """A docking link (the Link protocol of :mod:`ggncs_mb.links.base`): joins the chaser's port
+    (the first port) and the target's (the second). ``C_B_chaser``, ``C_B_target``: each port
+    frame's orientation in its central body (C_BP, P components to B); ``stiffness``/``damping``:
+    6x6 on (translation in N/m, N s/m; rotation in N m/rad, N m s/rad) in P; ``initially``: 'free',
+    'captured' or 'latched'. ``events``: (time, link, kind, relative state) dicts, kind 'capture',
+    'failed_capture' or 'latch'."""
+
+    name: str
+    stiffness: FloatArray
+    damping: FloatArray
+    C_B_chaser: FloatArray
+    C_B_target: FloatArray
+    envelope: CaptureEnvelope
+    update_interval: float
+    initially: str = "free"
+    latch: Latch | None = None
+    events: list[dict[str, Any]] = field(default_factory=list)
+    connector: int | None = None
+    markers: tuple[int, int] | None = None  # (chaser, target)
+    state: int = FREE
+    captured_at: float | None = None
+    _in_contact: bool = False
+
+    @classmethod
+    def from_section(cls, section: Any, chaser_port: Any, target_port: Any) -> DockingLink:
+        """From a ``[[links]]`` table (:class:`ggncs_mb.scenario.docking_schema.DockingLinkSection`)
+        and the two ports' tables; the envelope is the target port's."""
+        latch = None
+        if section.latch is not None:
+            s = section.latch
+            latch = Latch(as_matrix6(s.stiffness), None if s.damping is None else as_matrix6(s.damping), s.after_s,
+                          s.below_rate_m_s,
+                          None if s.below_angular_rate_deg_s is None else np.radians(s.below_angular_rate_deg_s))
+        return cls(section.link_name, as_matrix6(section.stiffness), as_matrix6(section.damping),
+                   chaser_port.orientation.matrix(), target_port.orientation.matrix(),
+                   CaptureEnvelope.of(target_port.capture), section.update_interval_s, section.initially, latch)
+
+    # --- the Link protocol ------------------------------------------------------------------------------
+    def add(self, mbs: exu.MainSystem, first_marker: int, second_marker: int) -> None:
+        """The connector between the target port (marker 0, so that its joint frame is P) and the
+        chaser port, on if ``initially`` is not 'free'."""
+        self.markers = (first_marker, second_marker)
+        self.state = {"free": FREE, "captured": CAPTURED, "latched": LATCHED}[self.initially]
+        stiffness, damping = self._matrices(self.state)
+        self.connector = int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+            name=f"link/{self.name}", markerNumbers=[second_marker, first_marker],
+            stiffness=stiffness.tolist(), damping=damping.tolist(),
+            rotationMarker0=self.C_B_target.tolist(), rotationMarker1=(self.C_B_chaser @ C_FLIP).tolist(),
+            useIntrinsicFormulation=False, activeConnector=self.state != FREE)))
+        if self.state != FREE:
+            self.captured_at = 0.0
+
+    def channels(self) -> list[ChannelSpec]:
+        return [
+            ChannelSpec("state", 1, "-", "", "0 free, 1 captured, 2 latched"),
+            ChannelSpec("relative_position_P", 3, "m", "P", "chaser port relative to the target port"),
+            ChannelSpec("relative_attitude_P", 3, "rad", "P", "rotation vector of the mated chaser port frame in P"),
+            ChannelSpec("relative_velocity_P", 3, "m/s", "P", "chaser port's velocity seen in the target port frame"),
+            ChannelSpec("relative_angular_rate_P", 3, "rad/s", "P", "chaser port's angular rate relative to P"),
+            ChannelSpec("force_on_target_P", 3, "N", "P", "link force on the target at its port"),
+            ChannelSpec("moment_on_target_P", 3, "N m", "P", "link moment on the target (the connector's torque)"),
+            ChannelSpec("force_on_chaser_P", 3, "N", "P", "link force on the chaser at its port"),
+            ChannelSpec("moment_on_chaser_P", 3, "N m", "P", "link moment on the chaser (the connector's torque)"),
+            ChannelSpec("damping_power", 1, "W", "", "power the link's dampers take out of the motion"),
+        ]
+
+    def sample(self, mbs: exu.MainSystem) -> dict[str, FloatArray]:
+        rel = self.relative_state(mbs)
+        force, torque, power = np.zeros(3), np.zeros(3), 0.0
+        if self.state != FREE:
+            force = np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.ForceLocal), dtype=float)
+            torque = np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.TorqueLocal), dtype=float)
+            rates = np.concatenate([mbs.GetObjectOutput(self.connector, exu.OutputVariableType.VelocityLocal),
+                                    mbs.GetObjectOutput(self.connector, exu.OutputVariableType.AngularVelocityLocal)])
+            power = float(rates @ self._matrices(self.state)[1] @ rates)
+        # exudyn's ForceLocal/TorqueLocal are in J0 = P and act against the displacement of marker 1 (the chaser)
+        return {"state": np.array([float(self.state)]), "relative_position_P": rel.position_P,
+                "relative_attitude_P": rel.attitude_P, "relative_velocity_P": rel.velocity_P,
+                "relative_angular_rate_P": rel.angular_rate_P, "force_on_target_P": force,
+                "moment_on_target_P": torque, "force_on_chaser_P": -force, "moment_on_chaser_P": -torque,
+                "damping_power": np.array([power])}
+
+    def set_active(self, mbs: exu.MainSystem, active: bool) -> None:
+        mbs.SetObjectParameter(self.connector, "activeConnector", bool(active))
+
+    def update_times(self, duration: float) -> FloatArray:
+        """The capture and latch checks: every ``update_interval`` from 0."""
+        n = int(np.floor(duration / self.update_interval + 1e-9))
+        return np.arange(n + 1) * self.update_interval
+
+    def apply(self, mbs: exu.MainSystem, t: float) -> None:
+        """A check: capture when the relative state is inside the envelope, a failed capture when the
+        ports come within the contact range outside it (once per contact), the latch when due."""
+        if self.state == FREE:
+            rel = self.relative_state(mbs)
+            contact = rel.position_P[2] < self.envelope.axial
+            if self.inside(rel):
+                self.state, self.captured_at = CAPTURED, t
+                self.set_active(mbs, True)
+                self._event(t, "capture", rel)
+            elif contact and not self._in_contact:
+                self._event(t, "failed_capture", rel)
+            self._in_contact = contact
+        elif self.state == CAPTURED and self.latch is not None:
+            rel = self.relative_state(mbs)
+            latch = self.latch
+            due = latch.after is not None and t - self.captured_at >= latch.after - 1e-9
+            slow = (latch.below_rate is not None or latch.below_angular_rate is not None) \
+                and (latch.below_rate is None or np.linalg.norm(rel.velocity_P) < latch.below_rate) \
+                and (latch.below_angular_rate is None or np.linalg.norm(rel.angular_rate_P) < latch.below_angular_rate)
+            if due or slow:
+                self.state = LATCHED
+                stiffness, damping = self._matrices(LATCHED)
+                mbs.SetObjectParameter(self.connector, "stiffness", stiffness.tolist())
+                mbs.SetObjectParameter(self.connector, "damping", damping.tolist())
+                self._event(t, "latch", rel)
+
+    # --- the relative state -----------------------------------------------------------------------------
+    def inside(self, rel: RelativeState) -> bool:
+        """Whether ``rel`` is inside the capture envelope."""
+        e = self.envelope
+        r, v = rel.position_P, rel.velocity_P
+        return bool(np.hypot(r[0], r[1]) <= e.lateral and abs(r[2]) <= e.axial
+                    and np.linalg.norm(rel.attitude_P) <= e.misalignment and np.hypot(v[0], v[1]) <= e.lateral_rate
+                    and abs(v[2]) <= e.axial_rate and np.linalg.norm(rel.angular_rate_P) <= e.angular_rate)
+
+    def relative_state(self, mbs: exu.MainSystem) -> RelativeState:
+        """The chaser port relative to the target port now, in P (exudyn's frame E drops out)."""
+        chaser, target = self.markers
+        out = exu.OutputVariableType
+
+        def marker(m: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+            return (np.asarray(mbs.GetMarkerOutput(m, out.Position), dtype=float),
+                    np.asarray(mbs.GetMarkerOutput(m, out.Velocity), dtype=float),
+                    np.asarray(mbs.GetMarkerOutput(m, out.RotationMatrix), dtype=float).reshape(3, 3),
+                    np.asarray(mbs.GetMarkerOutput(m, out.AngularVelocity), dtype=float))
+
+        p_c, v_c, C_EBc, w_c = marker(chaser)
+        p_t, v_t, C_EBt, w_t = marker(target)
+        C_EP = C_EBt @ self.C_B_target
+        C_EC = C_EBc @ self.C_B_chaser @ C_FLIP
+        d = p_c - p_t
+        return RelativeState(C_EP.T @ d, rotation_vector(C_EP.T @ C_EC), C_EP.T @ (v_c - v_t - np.cross(w_t, d)),
+                             C_EP.T @ (w_c - w_t))
+
+    def _matrices(self, state: int) -> tuple[FloatArray, FloatArray]:
+        if state == LATCHED and self.latch is not None:
+            return self.latch.stiffness, self.damping if self.latch.damping is None else self.latch.damping
+        return self.stiffness, self.damping
+
+    def _event(self, t: float, kind: str, rel: RelativeState) -> None:
+        self.events.append({"time_s": float(t), "link": self.name, "kind": kind, **rel.as_dict()})

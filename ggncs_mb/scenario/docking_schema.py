@@ -1,0 +1,102 @@
+"""Scenario tables of docking ports (``[[vehicles.NAME.docking_ports]]``) and links between
+spacecraft ports (the top-level ``[[links]]``).
+
+Port frame convention: each port frame P has its z axis along the docking axis, pointing out of its
+spacecraft. Two ports are mated when the chaser's port frame, turned 180 deg about its x axis,
+coincides with the target's port frame. Left out: ports on appendages (refused with a message).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+from pydantic_core import PydanticCustomError
+
+from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section
+
+Vector6 = Annotated[list[float], Field(min_length=6, max_length=6)]
+Matrix6 = Annotated[list[Vector6], Field(min_length=6, max_length=6)]
+
+
+class CaptureEnvelopeSection(Section):
+    """The relative state of the chaser's port in the target's port frame inside which the link
+    captures: lateral offset, axial distance, misalignment (the angle of the relative rotation), and
+    the relative rates."""
+
+    lateral_m: float = Field(0.1, gt=0.0)
+    axial_m: float = Field(0.05, gt=0.0, description="contact range: an axial distance below it is a contact")
+    misalignment_deg: float = Field(5.0, gt=0.0)
+    lateral_rate_m_s: float = Field(0.02, gt=0.0)
+    axial_rate_m_s: float = Field(0.1, gt=0.0, description="closing-rate magnitude")
+    angular_rate_deg_s: float = Field(1.0, gt=0.0)
+
+
+class DockingPortSection(Section):
+    """A docking port: a frame P on the central body, given in its G frame."""
+
+    name: str = Field(pattern=NAME_PATTERN)
+    position_G_m: Position_m = [0.0, 0.0, 0.0]
+    orientation: OrientationSection = OrientationSection()
+    type: Literal["probe", "drogue", "androgynous"] = "androgynous"
+    capture: CaptureEnvelopeSection = CaptureEnvelopeSection()
+    appendage: str | None = Field(None, description="left out: ports on appendages are not supported yet")
+
+    @model_validator(mode="after")
+    def _central_body_only(self) -> DockingPortSection:
+        if self.appendage is not None:
+            raise PydanticCustomError("port", "docking ports on appendages are left out for now; put the port on "
+                                              "the central body (remove 'appendage')")
+        return self
+
+
+class LatchSection(Section):
+    """After capture, the link stiffens to ``stiffness`` (a stiffer spring) when ``after_s`` have passed
+    or all relative rates fall below the thresholds, whichever comes first. A true rigid joint needs
+    generalized-alpha: left out."""
+
+    after_s: float | None = Field(None, gt=0.0)
+    below_rate_m_s: float | None = Field(None, gt=0.0)
+    below_angular_rate_deg_s: float | None = Field(None, gt=0.0)
+    stiffness: Vector6 | Matrix6
+    damping: Vector6 | Matrix6 | None = None
+
+    @model_validator(mode="after")
+    def _a_trigger(self) -> LatchSection:
+        if self.after_s is None and self.below_rate_m_s is None and self.below_angular_rate_deg_s is None:
+            raise PydanticCustomError("latch", "give after_s or below_rate_m_s / below_angular_rate_deg_s")
+        return self
+
+
+class DockingLinkSection(Section):
+    """A docking link: a 6-axis spring-damper between the chaser's and the target's port frames,
+    off until capture (``initially = "captured"``: on from the start). ``stiffness``/``damping``:
+    six diagonal values or a 6x6 matrix on (translation x, y, z in N/m, N s/m; rotation x, y, z in
+    N m/rad, N m s/rad), in the port frames."""
+
+    type: Literal["docking"] = "docking"
+    name: str | None = Field(None, pattern=NAME_PATTERN)
+    chaser_port: str = Field(description="'SPACECRAFT.PORT'")
+    target_port: str = Field(description="'SPACECRAFT.PORT'")
+    stiffness: Vector6 | Matrix6
+    damping: Vector6 | Matrix6 = [0.0] * 6
+    update_interval_s: float = Field(0.1, gt=0.0, description="how often the capture and latch are checked")
+    initially: Literal["free", "captured", "latched"] = "free"
+    latch: LatchSection | None = None
+
+    @model_validator(mode="after")
+    def _port_names(self) -> DockingLinkSection:
+        for key in ("chaser_port", "target_port"):
+            value = getattr(self, key)
+            if value.count(".") != 1 or not all(value.split(".")):
+                raise PydanticCustomError("port", "{key}: expected 'SPACECRAFT.PORT', got {value!r}",
+                                          {"key": key, "value": value})
+        if self.chaser_port.split(".")[0] == self.target_port.split(".")[0]:
+            raise PydanticCustomError("port", "chaser_port and target_port are on the same spacecraft")
+        if self.initially == "latched" and self.latch is None:
+            raise PydanticCustomError("latch", "initially = 'latched' needs a [links.latch] table")
+        return self
+
+    @property
+    def link_name(self) -> str:
+        return self.name or f"{self.chaser_port.split('.')[0]}_{self.target_port.split('.')[0]}"
