@@ -1,0 +1,242 @@
+"""The docking link (ggncs_mb.links.docking) between two rigid spacecraft with docking ports.
+
+The two spacecraft float without gravity (``environment.gravity.model = "none"``) about a tiny
+custom central body, 1 km from its centre, so nothing but the link acts on them. The chaser's port
+is 1 m ahead of its centre of mass along its x axis, the target's 1 m behind its own, both on the
+line of the centres of mass; the ports face each other (each port's z axis out of its spacecraft).
+
+References (none computed by this project):
+- the damped oscillator of the reduced mass mu = m1 m2 / (m1 + m2) (e.g. Goldstein, Classical
+  Mechanics, 3rd ed., section 3.1 for the reduced mass; any vibrations text, e.g. Meirovitch,
+  Elements of Vibration Analysis, ch. 1, for x(t) of an underdamped oscillator);
+- conservation of linear and angular momentum of a system with internal forces only, and the
+  energy balance kinetic + spring energy + damping work = constant.
+The link is bilateral (it pulls as well as pushes once captured), so the coefficient of restitution
+of a push-only contact is not tested: the damped oscillation and the damping work are.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ggncs_mb.assembly import build
+from ggncs_mb.frames.quaternion import matrix_to_quat, quat_to_matrix
+from ggncs_mb.results import MemoryRecorder
+from ggncs_mb.simulation import Simulation
+from tests.helpers import scenario_dict
+
+M_C, M_T = 100.0, 50.0
+J_C, J_T = np.diag([10.0, 12.0, 8.0]), np.diag([5.0, 6.0, 4.0])
+MU = M_C * M_T / (M_C + M_T)
+RY = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # 90 deg about y: z -> x
+Q_CHASER = matrix_to_quat(RY).tolist()  # the chaser port's z axis along the chaser's +x
+Q_TARGET = matrix_to_quat(RY @ np.diag([1.0, -1.0, -1.0])).tolist()  # the target's along its -x, mated
+K_T, C_T = 100.0, 5.0  # N/m, N s/m
+K_R, C_R = 50.0, 1.0  # N m/rad, N m s/rad
+PREFIX = "c/link_c_t_"
+
+
+def _tilted(angle_deg: float) -> list[float]:
+    """The chaser port turned about its y axis by angle_deg (a misaligned port)."""
+    a = math.radians(angle_deg)
+    C = np.array([[math.cos(a), 0.0, math.sin(a)], [0.0, 1.0, 0.0], [-math.sin(a), 0.0, math.cos(a)]])
+    return matrix_to_quat(RY @ C).tolist()
+
+
+def _data(v_close: float = 0.05, gap: float = 0.123, lateral: float = 0.0, initially: str = "free",
+          latch: dict | None = None, duration: float = 4.0, stiffness=None, damping=None,
+          q_chaser: list[float] | None = None, omega_chaser_deg_s=(0.0, 0.0, 0.0), step: float = 0.01) -> dict:
+    """The chaser at rest-relative distance ``gap`` (m, port to port along the axis) closing at
+    ``v_close`` (m/s), the target's port ``lateral`` (m) aside."""
+    vehicles = {
+        "chaser": {"body": {"mass_kg": M_C, "inertia_kg_m2": np.diag(J_C).tolist()},
+                   "docking_ports": [{"name": "fwd", "position_G_m": [1.0, 0.0, 0.0],
+                                      "orientation": {"q": q_chaser or Q_CHASER}, "type": "probe"}]},
+        "target": {"body": {"mass_kg": M_T, "inertia_kg_m2": np.diag(J_T).tolist()},
+                   "docking_ports": [{"name": "aft", "position_G_m": [-1.0, 0.0, 0.0],
+                                      "orientation": {"q": Q_TARGET}, "type": "drogue"}]}}
+    link = {"type": "docking", "chaser_port": "c.fwd", "target_port": "t.aft",
+            "stiffness": stiffness or [K_T, K_T, K_T, K_R, K_R, K_R],
+            "damping": damping or [C_T, C_T, C_T, C_R, C_R, C_R], "update_interval_s": 0.1, "initially": initially}
+    if latch is not None:
+        link["latch"] = latch
+    orbits = [{"type": "cartesian", "position_km": [1.0, 0.0, 0.0], "velocity_km_s": [v_close / 1e3, 0.0, 0.0]},
+              {"type": "cartesian", "position_km": [1.0 + (2.0 + gap) / 1e3, lateral / 1e3, 0.0],
+               "velocity_km_s": [0.0, 0.0, 0.0]}]
+    return scenario_dict(
+        central_body={"name": "custom", "custom": {"gm_m3_s2": 1.0, "equatorial_radius_km": 1e-6,
+                                                   "rotation_period_h": 24.0}},
+        environment={"gravity": {"model": "none"}}, vehicles=vehicles,
+        spacecraft=[{"name": "c", "vehicle": "chaser", "orbit": orbits[0],
+                     "attitude": {"omega_B_deg_s": list(omega_chaser_deg_s)}},
+                    {"name": "t", "vehicle": "target", "orbit": orbits[1]}],
+        simulation={"duration_s": duration, "output_step_s": 0.01, "solver": "rk44", "step_s": step},
+        links=[link])
+
+
+def _run(**kwargs):
+    from ggncs_mb.scenario import scenario_from_dict
+
+    built = build(scenario_from_dict(_data(**kwargs)))
+    recorder = MemoryRecorder()
+    assert Simulation(built).run(recorder).status == "completed"
+    return built, recorder
+
+
+def test_a_captured_link_is_the_damped_oscillator_of_the_reduced_mass():
+    """Starting captured at the mated position with closing speed v0, the axial relative position
+    is x(t) = -(v0 / omega_d) exp(-zeta omega_n t) sin(omega_d t), omega_n = sqrt(k / mu), zeta =
+    c / (2 sqrt(k mu)); the lateral and angular motion stays zero (the motion is along the line of
+    both centres of mass and both ports). Tolerance 1e-8 of the amplitude v0 / omega_n: RK44 at
+    0.01 s with omega_n h = 0.017 has a global error near (omega_n h)^4 = 1e-7 of a phase per
+    period over 2 periods (measured 1e-10); the positions 1 km from the origin round off at 1e-13 m."""
+    v0 = 0.05
+    _, rec = _run(v_close=v0, gap=0.0, initially="captured", duration=8.0)
+    t = rec.t
+    wn = math.sqrt(K_T / MU)
+    zeta = C_T / (2.0 * math.sqrt(K_T * MU))
+    wd = wn * math.sqrt(1.0 - zeta**2)
+    x = -(v0 / wd) * np.exp(-zeta * wn * t) * np.sin(wd * t)
+    r = rec[PREFIX + "relative_position_P"]
+    amplitude = v0 / wn
+    assert np.max(np.abs(r[:, 2] - x)) < 1e-8 * amplitude
+    assert np.max(np.abs(r[:, :2])) < 1e-12 and np.max(np.abs(rec[PREFIX + "relative_attitude_P"])) < 1e-12
+    assert np.all(rec[PREFIX + "state"] == 1.0)
+
+
+def _simpson(t: np.ndarray, y: np.ndarray) -> float:
+    """Composite Simpson on an even number of equal intervals (error ~ h^4 y'''')."""
+    assert (len(t) - 1) % 2 == 0
+    h = t[1] - t[0]
+    return float(h / 3.0 * (y[0] + y[-1] + 4.0 * y[1:-1:2].sum() + 2.0 * y[2:-1:2].sum()))
+
+
+def _kinetic(rec, k: slice | int = slice(None)) -> np.ndarray:
+    out = 0.0
+    for name, m, J in (("c", M_C, J_C), ("t", M_T, J_T)):
+        v, w = rec[f"{name}/velocity_I"][k], rec[f"{name}/omega_B"][k]
+        out = out + 0.5 * m * np.sum(v * v, axis=-1) + 0.5 * np.einsum("...i,ij,...j->...", w, J, w)
+    return out
+
+
+def test_the_energy_lost_is_the_links_damping_work():
+    """Captured at contact: kinetic energy + spring energy k x^2 / 2 + the integral of the link's
+    damping_power channel stays the kinetic energy at contact, to 1e-6 of it (Simpson's rule on
+    0.01 s samples: an error near (omega h)^4 / 180 = 5e-10; RK44 below 1e-9)."""
+    _, rec = _run(v_close=0.05, gap=0.0, initially="captured", duration=6.0)
+    t = rec.t[: 601]
+    ke = _kinetic(rec)[: 601]
+    x = rec[PREFIX + "relative_position_P"][:601, 2]
+    work = np.array([0.0] + [_simpson(t[: n + 1], rec[PREFIX + "damping_power"][: n + 1, 0]) for n in range(2, 601, 2)])
+    total = ke[::2] + 0.5 * K_T * x[::2] ** 2 + work
+    assert work[-1] > 0.1 * ke[0]  # it does dissipate
+    assert np.max(np.abs(total - ke[0])) < 1e-6 * ke[0]
+
+
+def _momenta(rec) -> tuple[np.ndarray, np.ndarray]:
+    """Linear momentum and angular momentum about the chaser's initial position (I), from each
+    spacecraft's position_I, velocity_I, q_IB and omega_B channels and its mass and inertia."""
+    origin = rec["c/position_I"][0]
+    P, H = 0.0, 0.0
+    for name, m, J in (("c", M_C, J_C), ("t", M_T, J_T)):
+        r, v = rec[f"{name}/position_I"] - origin, rec[f"{name}/velocity_I"]
+        C_IB = np.array([quat_to_matrix(q) for q in rec[f"{name}/q_IB"]])
+        P = P + m * v
+        H = H + m * np.cross(r, v) + np.einsum("nij,jk,nk->ni", C_IB, J, rec[f"{name}/omega_B"])
+    return P, H
+
+
+def test_momentum_is_conserved_through_capture_and_latch():
+    """No external loads: the pair's linear and angular momentum hold to 1e-9 of their size through
+    capture (t = 1.5 s) and latch (0.5 s later, to a spring 4 times stiffer), with a lateral port
+    offset of 1 cm and the chaser turning at 0.5 deg/s about two axes.
+
+    The translational stiffness is isotropic and undamped here: exudyn's RigidBodySpringDamper
+    leaves out the couple (p_c - p_t) x F, so an anisotropic or damped translation does not
+    conserve angular momentum (measured: 1e-1 over 10 s; the limit the module docstring names); the
+    rotational springs and dampers (any values) do. RK44 at 2 ms: the error of the connector's
+    stiffest mode (omega h = 0.01) is below 1e-10 of the momenta."""
+    latch = {"after_s": 0.5, "stiffness": [4 * K_T] * 3 + [4 * K_R] * 3}
+    built, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, latch=latch, duration=4.0,
+                      damping=[0.0, 0.0, 0.0, C_R, C_R, C_R], omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
+    kinds = [e["kind"] for e in built.links[0].link.events]
+    assert kinds == ["capture", "latch"]
+    assert math.isclose(built.links[0].link.events[0]["time_s"], 1.5)
+    state = rec[PREFIX + "state"][:, 0]
+    assert set(state) == {0.0, 1.0, 2.0}
+    P, H = _momenta(rec)
+    assert np.max(np.linalg.norm(P - P[0], axis=1)) < 1e-9 * np.linalg.norm(P[0])
+    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
+    assert np.ptp(rec[PREFIX + "force_on_target_P"]) > 1.0  # the link did act
+
+
+@pytest.mark.parametrize(("case", "kwargs", "expected"), [
+    ("inside", {}, ["capture"]),
+    ("too fast", {"v_close": 0.2}, ["failed_capture"]),
+    ("misaligned", {"q_chaser": _tilted(10.0)}, ["failed_capture"]),
+    ("offset", {"lateral": 0.2}, ["failed_capture"]),
+])
+def test_the_capture_envelope_decides(case, kwargs, expected):
+    """The default envelope (lateral 0.1 m, axial 0.05 m, 5 deg, closing rate 0.1 m/s): inside it
+    the link captures; too fast (0.2 m/s), misaligned (10 deg) or offset (0.2 m) the first check in
+    contact range records a failed capture and the link stays off (the ports then pass each other:
+    the contact before capture is left out)."""
+    built, rec = _run(duration=3.0, **kwargs)
+    events = built.links[0].link.events
+    assert [e["kind"] for e in events] == expected, case
+    r = np.array(events[0]["relative_position_P_m"])
+    assert r[2] < 0.05
+    if expected == ["failed_capture"]:
+        assert np.all(rec[PREFIX + "state"] == 0.0) and np.all(rec[PREFIX + "force_on_target_P"] == 0.0)
+    else:
+        assert rec[PREFIX + "state"][-1, 0] == 1.0
+
+
+def test_bad_links_and_ports_name_the_field(tmp_path, capsys):
+    """`ggncs check` refuses, with exit status 2 and the field's path, a link to a port that does not
+    exist, a malformed port reference, a port on an appendage (left out) and a 5-value stiffness."""
+    import tomli_w
+
+    from ggncs_mb.cli import main
+
+    cases = []
+    data = _data()
+    data["links"][0]["target_port"] = "t.nose"
+    cases.append((data, "links[0].target_port: spacecraft 't' has no docking port 'nose'"))
+    data = _data()
+    data["links"][0]["chaser_port"] = "c"
+    cases.append((data, "links[0]"))
+    data = _data()
+    data["vehicles"]["target"]["docking_ports"][0]["appendage"] = "wing"
+    cases.append((data, "vehicles.target.docking_ports[0]"))
+    data = _data()
+    data["links"][0]["stiffness"] = [1.0] * 5
+    cases.append((data, "links[0].stiffness"))
+    for k, (data, field) in enumerate(cases):
+        path = tmp_path / f"bad{k}.toml"
+        path.write_text(tomli_w.dumps(data))
+        assert main(["check", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert field in err and "Traceback" not in err, err
+    data = _data()
+    data["vehicles"]["target"]["docking_ports"][0]["appendage"] = "wing"
+    path = tmp_path / "appendage.toml"
+    path.write_text(tomli_w.dumps(data))
+    main(["check", str(path)])
+    assert "left out" in capsys.readouterr().err
+
+
+@pytest.mark.xfail(strict=True, reason="exudyn's RigidBodySpringDamper leaves out the couple (p_c - p_t) x F: "
+                                       "a damped translation does not conserve angular momentum (left out)")
+def test_angular_momentum_with_translational_damping_and_an_offset():
+    """The known gap (ggncs_mb.links.docking): as the test above with translational damping too, the
+    angular momentum drifts (measured 1.9e-2 of it over 4 s). Strict xfail: it turns into a failure
+    the day the link conserves it, so the limit is removed from the docs then."""
+    latch = {"after_s": 0.5, "stiffness": [4 * K_T] * 3 + [4 * K_R] * 3}
+    _, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, latch=latch, duration=4.0,
+                  omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
+    _, H = _momenta(rec)
+    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
