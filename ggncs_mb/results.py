@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import datetime as _dt
+import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -113,6 +114,11 @@ class ResultsWriter:
     @property
     def samples(self) -> int:
         return self._count + len(self._pending)
+
+    def set_events(self, events: list[dict[str, object]]) -> None:
+        """The run's events (a link's capture, failed capture, latch: dicts with ``time_s``, ``link``,
+        ``kind`` and the relative state), stored as the JSON attribute ``events_json``."""
+        self._file.attrs["events_json"] = json.dumps(events)
 
     def close(self, status: str, error: str | None = None) -> Path:
         """Write what is buffered, record how the run ended ('completed', 'interrupted', 'failed'
@@ -212,6 +218,11 @@ class Results:
                     for ch, ds in group.items()
                 }
         return cls(path, metadata, time, channels, sc_attrs)
+
+    @property
+    def events(self) -> list[dict[str, object]]:
+        """The run's events in time order (:meth:`ResultsWriter.set_events`); none in older files."""
+        return json.loads(str(self.metadata.get("events_json", "[]")))
 
     @property
     def spacecraft_names(self) -> list[str]:

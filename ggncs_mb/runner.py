@@ -117,6 +117,7 @@ def run_to_results(scenario: Scenario, out_dir: str | Path, scenario_text: str |
         summary = simulation.run(writer, progress=progress)
     except BaseException as exc:
         if isinstance(exc, KeyboardInterrupt):  # outside the run's own handling: what was computed is kept
+            writer.set_events(run_events(built))
             writer.close("interrupted")
         elif keep_failed:
             writer.close("failed", error=f"{type(exc).__name__}: {exc}")
@@ -128,4 +129,11 @@ def run_to_results(scenario: Scenario, out_dir: str | Path, scenario_text: str |
                 except OSError:
                     break
         raise
+    writer.set_events(run_events(built))
     return RunOutcome(summary, writer.close(summary.status))
+
+
+def run_events(built) -> list[dict[str, object]]:
+    """Every link's events (``link.events``, :mod:`ggncs_mb.links`), in time order."""
+    events = [event for built_link in built.links for event in getattr(built_link.link, "events", [])]
+    return sorted(events, key=lambda event: event["time_s"])

@@ -240,3 +240,23 @@ def test_angular_momentum_with_translational_damping_and_an_offset():
                   omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
     _, H = _momenta(rec)
     assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
+
+
+def test_events_reach_the_results_file(tmp_path):
+    """`run_to_results` stores the link's events (JSON attribute events_json, Results.events) and
+    the link channels under the chaser; the scenario written back to TOML holds the ports and the
+    link (it loads to the same Scenario)."""
+    from ggncs_mb.results import Results
+    from ggncs_mb.runner import run_to_results
+    from ggncs_mb.scenario import scenario_from_dict
+    from ggncs_mb.scenario.loader import parse_scenario, scenario_to_toml
+
+    scenario = scenario_from_dict(_data(duration=2.0))
+    assert parse_scenario(scenario_to_toml(scenario)) == scenario
+    outcome = run_to_results(scenario, tmp_path)
+    results = Results.load(outcome.results_path)
+    events = results.events
+    assert [e["kind"] for e in events] == ["capture"] and events[0]["link"] == "c_t"
+    assert math.isclose(events[0]["time_s"], 1.5)
+    assert results["c/link_c_t_state"][-1, 0] == 1.0
+    assert results.channel("c", "link_c_t_force_on_target_P").frame == "P"
