@@ -156,7 +156,14 @@ def describe(scenario) -> str:
                              f"{load.start_s:g} s{until}")
             else:
                 lines.append(f"    load: torque {load.torque_G_N_m} N m in G from {load.start_s:g} s{until}")
+        for port in vehicle.docking_ports:
+            lines.append(f"    docking port {port.name!r}: {port.type} at {port.position_G_m} m in G")
         lines += avionics_lines(vehicle, sc, scenario.user_code_allowed)
+    for link in scenario.links:
+        lines.append(f"  link {link.link_name!r}: {link.type} {link.chaser_port} -> {link.target_port}, "
+                     f"{link.initially} at the start, capture checked every {link.update_interval_s:g} s"
+                     + (", latch" if link.latch is not None else "")
+                     + " (exudyn RigidBodySpringDamper between the port frames; explicit and implicit solvers)")
     pairs = scenario.relative_pairs()
     for chief in dict.fromkeys(chief for chief, _ in pairs):
         lines.append(f"  relative      {', '.join(d for c, d in pairs if c == chief)} about {chief!r} (LVLH, "

@@ -105,6 +105,14 @@ def test_a_captured_link_is_the_damped_oscillator_of_the_reduced_mass():
     assert np.max(np.abs(r[:, 2] - x)) < 1e-8 * amplitude
     assert np.max(np.abs(r[:, :2])) < 1e-12 and np.max(np.abs(rec[PREFIX + "relative_attitude_P"])) < 1e-12
     assert np.all(rec[PREFIX + "state"] == 1.0)
+    # the link force on the target, in P (whose z axis is the target's -x, pointing at the chaser), is
+    # what accelerates it: m_t dv_t/dt (central differences of velocity_I, error h^2 omega_n^2 / 6 = 5e-5)
+    a_t = np.gradient(rec["t/velocity_I"][:, 0], t)[1:-1]
+    force = rec[PREFIX + "force_on_target_P"]
+    peak = K_T * amplitude
+    assert np.max(np.abs(-force[1:-1, 2] - M_T * a_t)) < 1e-3 * peak
+    assert np.allclose(rec[PREFIX + "force_on_chaser_P"], -force)
+    assert np.max(np.abs(force[:, 2] - (K_T * r[:, 2] + C_T * rec[PREFIX + "relative_velocity_P"][:, 2]))) < 1e-9 * peak
 
 
 def _simpson(t: np.ndarray, y: np.ndarray) -> float:
@@ -227,6 +235,11 @@ def test_bad_links_and_ports_name_the_field(tmp_path, capsys):
     path.write_text(tomli_w.dumps(data))
     main(["check", str(path)])
     assert "left out" in capsys.readouterr().err
+    path = tmp_path / "good.toml"
+    path.write_text(tomli_w.dumps(_data()))
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "docking port 'fwd': probe" in out and "link 'c_t': docking c.fwd -> t.aft" in out
 
 
 @pytest.mark.xfail(strict=True, reason="exudyn's RigidBodySpringDamper leaves out the couple (p_c - p_t) x F: "
