@@ -273,3 +273,44 @@ def test_events_reach_the_results_file(tmp_path):
     assert math.isclose(events[0]["time_s"], 1.5)
     assert results["c/link_c_t_state"][-1, 0] == 1.0
     assert results.channel("c", "link_c_t_force_on_target_P").frame == "P"
+
+
+def test_a_latch_on_low_rates_stiffens_the_link():
+    """Latch when the relative rate is below 5 mm/s: the latch event's recorded rate is below it, and
+    from then on the link force is k2 x + c v with the latch stiffness k2 (the connector's own
+    ForceLocal against the port displacement and rate: the definition of a linear spring-damper;
+    tolerance 1e-9 of the peak force for round-off)."""
+    latch = {"below_rate_m_s": 0.005, "stiffness": [4 * K_T] * 3 + [4 * K_R] * 3}
+    built, rec = _run(v_close=0.05, gap=0.0, initially="captured", latch=latch, duration=6.0,
+                      damping=[4 * C_T] * 3 + [C_R] * 3)
+    events = built.links[0].link.events
+    assert [e["kind"] for e in events] == ["latch"]
+    assert np.linalg.norm(events[0]["relative_velocity_P_m_s"]) < 0.005
+    t_latch = events[0]["time_s"]
+    after = rec.t >= t_latch - 1e-9  # the sample at the check shows the state set there
+    assert np.all(rec[PREFIX + "state"][after] == 2.0) and np.all(rec[PREFIX + "state"][~after] == 1.0)
+    x = rec[PREFIX + "relative_position_P"][after, 2]
+    v = rec[PREFIX + "relative_velocity_P"][after, 2]
+    force = rec[PREFIX + "force_on_target_P"][after, 2]
+    peak = 4 * K_T * np.max(np.abs(x))
+    assert np.max(np.abs(force - (4 * K_T * x + 4 * C_T * v))) < 1e-9 * peak
+
+
+
+def test_a_port_is_placed_from_the_central_bodys_centre_of_mass():
+    """A chaser whose centre of mass is 0.4 m from its G origin along x, its port given in G 1.4 m
+    ahead (1 m ahead of the centre of mass, as in the other tests): the port-to-port vector in P at
+    the start is the gap set by the orbits (2.123 m between the centres of mass less the two 1 m port
+    arms) along the axis, with no lateral part, and the capture comes at the same check (1.5 s)."""
+    from ggncs_mb.scenario import scenario_from_dict
+
+    data = _data(duration=2.0)
+    chaser = data["vehicles"]["chaser"]
+    chaser["body"]["center_of_mass_G_m"] = [0.4, 0.0, 0.0]
+    chaser["docking_ports"][0]["position_G_m"] = [1.4, 0.0, 0.0]
+    built = build(scenario_from_dict(data))
+    recorder = MemoryRecorder()
+    assert Simulation(built).run(recorder).status == "completed"
+    r0 = recorder[PREFIX + "relative_position_P"][0]
+    assert np.allclose(r0, [0.0, 0.0, 0.123], rtol=0.0, atol=1e-12)
+    assert [(e["kind"], e["time_s"]) for e in built.links[0].link.events] == [("capture", 1.5)]
