@@ -159,17 +159,19 @@ def _momenta(rec) -> tuple[np.ndarray, np.ndarray]:
 
 def test_momentum_is_conserved_through_capture_and_latch():
     """No external loads: the pair's linear and angular momentum hold to 1e-9 of their size through
-    capture (t = 1.5 s) and latch (0.5 s later, to a spring 4 times stiffer), with a lateral port
-    offset of 1 cm and the chaser turning at 0.5 deg/s about two axes.
+    capture (t = 1.5 s) and latch (0.5 s later, to stiffer springs and dampers), with a lateral port
+    offset of 1 cm, a different translational stiffness on each axis, damping on every axis and the
+    chaser turning at 0.5 deg/s about two axes (measured: 1e-14 and 2e-11).
 
-    The translational stiffness is isotropic and undamped here: exudyn's RigidBodySpringDamper
-    leaves out the couple (p_c - p_t) x F, so an anisotropic or damped translation does not
-    conserve angular momentum (measured: 1e-1 over 10 s; the limit the module docstring names); the
-    rotational springs and dampers (any values) do. RK44 at 2 ms: the error of the connector's
-    stiffest mode (omega h = 0.01) is below 1e-10 of the momenta."""
-    latch = {"after_s": 0.5, "stiffness": [4 * K_T] * 3 + [4 * K_R] * 3}
+    The translation is carried by central springs (ggncs_mb.links.docking), whose forces act along
+    their lines, and the rotation by exudyn's RigidBodySpringDamper, whose torques are equal and
+    opposite. RK44 at 2 ms: the error of the link's stiffest mode (omega h = 0.01) is below 1e-10."""
+    latch = {"after_s": 0.5, "stiffness": [4 * K_T, 3 * K_T, 2 * K_T] + [4 * K_R] * 3,
+             "damping": [2 * C_T] * 3 + [C_R] * 3}
     built, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, latch=latch, duration=4.0,
-                      damping=[0.0, 0.0, 0.0, C_R, C_R, C_R], omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
+                      stiffness=[K_T, 2 * K_T, 3 * K_T, K_R, K_R, K_R], omega_chaser_deg_s=(0.0, 0.5, 0.5),
+                      step=0.002)
+    assert built.links[0].link.central
     kinds = [e["kind"] for e in built.links[0].link.events]
     assert kinds == ["capture", "latch"]
     assert math.isclose(built.links[0].link.events[0]["time_s"], 1.5)
@@ -179,6 +181,30 @@ def test_momentum_is_conserved_through_capture_and_latch():
     assert np.max(np.linalg.norm(P - P[0], axis=1)) < 1e-9 * np.linalg.norm(P[0])
     assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
     assert np.ptp(rec[PREFIX + "force_on_target_P"]) > 1.0  # the link did act
+    # the link's loads on the two are equal and opposite about a common point (I): in P, the force on
+    # the chaser is minus the target's, and the moments about the target port sum to zero
+    r = rec[PREFIX + "relative_position_P"]
+    f_t, f_c = rec[PREFIX + "force_on_target_P"], rec[PREFIX + "force_on_chaser_P"]
+    total = rec[PREFIX + "moment_on_target_P"] + rec[PREFIX + "moment_on_chaser_P"] + np.cross(r, f_c)
+    assert np.allclose(f_c, -f_t, rtol=0.0, atol=1e-12 * np.max(np.abs(f_t)))
+    assert np.max(np.abs(total)) < 1e-9 * np.max(np.abs(f_t))
+
+
+@pytest.mark.xfail(strict=True, reason="exudyn's RigidBodySpringDamper leaves out the couple (p_c - p_t) x F: "
+                                       "a link with coupled (non-diagonal) translational matrices does not "
+                                       "conserve angular momentum (left out)")
+def test_angular_momentum_with_a_coupled_translational_stiffness():
+    """The known gap (ggncs_mb.links.docking): a 6x6 stiffness with an xy coupling goes to the
+    connector whole, and at a 1 cm offset the angular momentum drifts (measured 0.44 of it over 4 s).
+    Strict xfail: it turns into a failure the day the link conserves it, so the limit is removed from
+    the docs then."""
+    stiffness = np.diag([K_T, 2 * K_T, 3 * K_T, K_R, K_R, K_R])
+    stiffness[0, 1] = stiffness[1, 0] = 10.0
+    built, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, duration=4.0, stiffness=stiffness.tolist(),
+                      omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
+    assert not built.links[0].link.central
+    _, H = _momenta(rec)
+    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
 
 
 @pytest.mark.parametrize(("case", "kwargs", "expected"), [
@@ -240,19 +266,6 @@ def test_bad_links_and_ports_name_the_field(tmp_path, capsys):
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
     assert "docking port 'fwd': probe" in out and "link 'c_t': docking c.fwd -> t.aft" in out
-
-
-@pytest.mark.xfail(strict=True, reason="exudyn's RigidBodySpringDamper leaves out the couple (p_c - p_t) x F: "
-                                       "a damped translation does not conserve angular momentum (left out)")
-def test_angular_momentum_with_translational_damping_and_an_offset():
-    """The known gap (ggncs_mb.links.docking): as the test above with translational damping too, the
-    angular momentum drifts (measured 1.9e-2 of it over 4 s). Strict xfail: it turns into a failure
-    the day the link conserves it, so the limit is removed from the docs then."""
-    latch = {"after_s": 0.5, "stiffness": [4 * K_T] * 3 + [4 * K_R] * 3}
-    _, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, latch=latch, duration=4.0,
-                  omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
-    _, H = _momenta(rec)
-    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
 
 
 def test_events_reach_the_results_file(tmp_path):

@@ -8,18 +8,24 @@ the chaser port's relative to the target port, in P: position r_P = C_PE (p_c - 
 rotation vector of C_PC, velocity v_P = C_PE (v_c - v_t - omega_t x (p_c - p_t)) (the rate seen in
 P), angular rate C_PE (omega_c - omega_t).
 
-exudyn item: one ``ObjectConnectorRigidBodySpringDamper`` (marker 0 the target port, marker 1 the
-chaser port, so its joint frame J0 is P), switched by its ``activeConnector`` flag and stiffened by
-setting its ``stiffness`` and ``damping``; nothing runs in Python at the solver's stages. Only the
-capture and latch checks run, at ``update_interval_s``.
-
-Measured limits (exudyn 1.13.6, tests/test_docking.py): the connector applies +-F at the two port
-points and +-T, not the couple (p_c - p_t) x F that a frame-indifferent spring would add; so the
-pair's angular momentum is conserved exactly only when the force is along p_c - p_t (an isotropic
-translational stiffness and no translational damping, or a motion along the docking axis through
-both ports); otherwise it drifts at second order in the port offset (a 10 cm offset, 0.1-0.3 kN/m:
-1e-1 of the momentum over 10 s). The ``useIntrinsicFormulation`` variant did not conserve either
-(1e-2). Its relative rotation is a Tait-Bryan angle set: the link is for small relative rotations.
+exudyn items, switched by their ``activeConnector`` flags and stiffened by setting their
+``stiffness`` and ``damping``; nothing runs in Python at the solver's stages (only the capture and
+latch checks, at ``update_interval_s``):
+- rotation: an ``ObjectConnectorRigidBodySpringDamper`` (marker 0 the target port, marker 1 the
+  chaser port, so its joint frame J0 is P) with the rotational blocks of the matrices;
+- translation, when its stiffness and damping blocks are diagonal and uncoupled from rotation
+  ('central' springs): for each axis e_i of P two ``ObjectConnectorSpringDamper`` of rest length
+  L = ARM_M from anchors on the target at the port +- L e_i to the chaser's port point, each with
+  half of k_i and c_i. Each force is central (along its spring), so linear and angular momentum
+  are conserved exactly, and the energy is a potential of the lengths less the dampers' work; the
+  pair's axial force is k_i e_i.d + c_i e_i.v to third order in d / L (d = 0.5 m: 2.5e-7), and its
+  moment on the target about its port is the couple d x F a frame-indifferent link carries.
+- otherwise (a full 6x6 matrix), the connector takes the whole matrices ('connector'). Measured
+  (exudyn 1.13.6, tests/test_docking.py): it applies +-F at the two port points and +-T, without
+  the couple (p_c - p_t) x F, so the pair's angular momentum drifts at second order in the port
+  offset unless the force is along p_c - p_t (a 1 cm offset, a damped translation: 2e-2 of the
+  momentum over 4 s); the ``useIntrinsicFormulation`` variant did not conserve either.
+The connector's relative rotation is a Tait-Bryan angle set: the link is for small relative rotations.
 Left out: soft contact before capture (the ports pass through each other until captured), a rigid
 joint at latch (needs generalized-alpha; the latch is a stiffer spring), separation events, ports
 on appendages and on kinematic-tree spacecraft.
@@ -32,7 +38,7 @@ from typing import Any
 
 import exudyn as exu
 import numpy as np
-from exudyn.utilities import ObjectConnectorRigidBodySpringDamper
+from exudyn.utilities import MarkerBodyPosition, ObjectConnectorRigidBodySpringDamper, ObjectConnectorSpringDamper
 from numpy.typing import NDArray
 
 from ..frames.quaternion import matrix_to_quat
@@ -42,6 +48,7 @@ FloatArray = NDArray[np.float64]
 C_FLIP = np.diag([1.0, -1.0, -1.0])  # 180 deg about x: the chaser's port frame turned to face the target's
 
 FREE, CAPTURED, LATCHED = 0, 1, 2
+ARM_M = 1000.0  # rest length of the central translational springs (m)
 
 
 def as_matrix6(values: Any) -> FloatArray:
@@ -124,7 +131,8 @@ class DockingLink:
     initially: str = "free"
     latch: Latch | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
-    connector: int | None = None
+    connector: int | None = None  # the RigidBodySpringDamper
+    springs: list[int] = field(default_factory=list)  # the central translational springs (axis i: 2i, 2i+1)
     markers: tuple[int, int] | None = None  # (chaser, target)
     state: int = FREE
     captured_at: float | None = None
@@ -150,14 +158,44 @@ class DockingLink:
         chaser port, on if ``initially`` is not 'free'."""
         self.markers = (first_marker, second_marker)
         self.state = {"free": FREE, "captured": CAPTURED, "latched": LATCHED}[self.initially]
+        on = self.state != FREE
         stiffness, damping = self._matrices(self.state)
+        rotation_K, rotation_D = self._connector_matrices(stiffness, damping)
         self.connector = int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
             name=f"link/{self.name}", markerNumbers=[second_marker, first_marker],
-            stiffness=stiffness.tolist(), damping=damping.tolist(),
+            stiffness=rotation_K.tolist(), damping=rotation_D.tolist(),
             rotationMarker0=self.C_B_target.tolist(), rotationMarker1=(self.C_B_chaser @ C_FLIP).tolist(),
-            useIntrinsicFormulation=False, activeConnector=self.state != FREE)))
-        if self.state != FREE:
+            useIntrinsicFormulation=False, activeConnector=on)))
+        if self.central:
+            target = mbs.GetMarker(second_marker)
+            for i in range(3):
+                for sign in (1.0, -1.0):
+                    anchor = np.asarray(target["localPosition"], dtype=float) + sign * ARM_M * self.C_B_target[:, i]
+                    marker = int(mbs.AddMarker(MarkerBodyPosition(bodyNumber=int(target["bodyNumber"]),
+                                                                  localPosition=anchor.tolist())))
+                    self.springs.append(int(mbs.AddObject(ObjectConnectorSpringDamper(
+                        name=f"link/{self.name}/spring{i}{'+' if sign > 0 else '-'}",
+                        markerNumbers=[marker, first_marker], referenceLength=ARM_M,
+                        stiffness=0.5 * stiffness[i, i], damping=0.5 * damping[i, i], activeConnector=on))))
+        if on:
             self.captured_at = 0.0
+
+    @property
+    def central(self) -> bool:
+        """Whether the translation is carried by central springs (diagonal, uncoupled blocks, in both
+        the capture and the latch matrices), else by the connector."""
+        mats = [self.stiffness, self.damping]
+        if self.latch is not None:
+            mats += [self.latch.stiffness] + ([self.latch.damping] if self.latch.damping is not None else [])
+        return all(np.count_nonzero(m[:3, :3] - np.diag(np.diag(m[:3, :3]))) == 0
+                   and not np.any(m[:3, 3:]) and not np.any(m[3:, :3]) for m in mats)
+
+    def _connector_matrices(self, stiffness: FloatArray, damping: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if not self.central:
+            return stiffness, damping
+        K, D = np.zeros((6, 6)), np.zeros((6, 6))
+        K[3:, 3:], D[3:, 3:] = stiffness[3:, 3:], damping[3:, 3:]
+        return K, D
 
     def channels(self) -> list[ChannelSpec]:
         return [
@@ -175,22 +213,47 @@ class DockingLink:
 
     def sample(self, mbs: exu.MainSystem) -> dict[str, FloatArray]:
         rel = self.relative_state(mbs)
-        force, torque, power = np.zeros(3), np.zeros(3), 0.0
+        force_t, moment_t, force_c, moment_c, power = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0
         if self.state != FREE:
-            force = np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.ForceLocal), dtype=float)
-            torque = np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.TorqueLocal), dtype=float)
-            rates = np.concatenate([mbs.GetObjectOutput(self.connector, exu.OutputVariableType.VelocityLocal),
-                                    mbs.GetObjectOutput(self.connector, exu.OutputVariableType.AngularVelocityLocal)])
-            power = float(rates @ self._matrices(self.state)[1] @ rates)
-        # exudyn's ForceLocal/TorqueLocal are in J0 = P and act against the displacement of marker 1 (the chaser)
+            out = exu.OutputVariableType
+            # the connector's ForceLocal/TorqueLocal are in J0 = P, on marker 0 (the target); -they on the chaser
+            force = np.asarray(mbs.GetObjectOutput(self.connector, out.ForceLocal), dtype=float)
+            torque = np.asarray(mbs.GetObjectOutput(self.connector, out.TorqueLocal), dtype=float)
+            rates = np.concatenate([mbs.GetObjectOutput(self.connector, out.VelocityLocal),
+                                    mbs.GetObjectOutput(self.connector, out.AngularVelocityLocal)])
+            D = self._connector_matrices(*self._matrices(self.state))[1]
+            force_t, moment_t, force_c, moment_c = force, torque.copy(), -force, -torque
+            power = float(rates @ D @ rates)
+            if self.springs:
+                C_EP = self._C_EP(mbs)
+                p_t = np.asarray(mbs.GetMarkerOutput(self.markers[1], out.Position), dtype=float)
+                damping = self._matrices(self.state)[1]
+                for j, spring in enumerate(self.springs):
+                    # Force: the tension, on marker 0 (the anchor on the target); minus it on the chaser's port
+                    f_E = np.asarray(mbs.GetObjectOutput(spring, out.Force), dtype=float)
+                    length_E = np.asarray(mbs.GetObjectOutput(spring, out.Displacement), dtype=float)
+                    rate = float(np.asarray(mbs.GetObjectOutput(spring, out.Velocity)) @ length_E
+                                 / np.linalg.norm(length_E))
+                    anchor = p_t + ARM_M * (1.0 if j % 2 == 0 else -1.0) * (C_EP[:, j // 2])
+                    f_P = C_EP.T @ f_E
+                    force_t = force_t + f_P
+                    force_c = force_c - f_P
+                    moment_t = moment_t + C_EP.T @ np.cross(anchor - p_t, f_E)
+                    power += 0.5 * damping[j // 2, j // 2] * rate**2
         return {"state": np.array([float(self.state)]), "relative_position_P": rel.position_P,
                 "relative_attitude_P": rel.attitude_P, "relative_velocity_P": rel.velocity_P,
-                "relative_angular_rate_P": rel.angular_rate_P, "force_on_target_P": force,
-                "moment_on_target_P": torque, "force_on_chaser_P": -force, "moment_on_chaser_P": -torque,
+                "relative_angular_rate_P": rel.angular_rate_P, "force_on_target_P": force_t,
+                "moment_on_target_P": moment_t, "force_on_chaser_P": force_c, "moment_on_chaser_P": moment_c,
                 "damping_power": np.array([power])}
 
+    def _C_EP(self, mbs: exu.MainSystem) -> FloatArray:
+        C_EB = np.asarray(mbs.GetMarkerOutput(self.markers[1], exu.OutputVariableType.RotationMatrix),
+                          dtype=float).reshape(3, 3)
+        return C_EB @ self.C_B_target
+
     def set_active(self, mbs: exu.MainSystem, active: bool) -> None:
-        mbs.SetObjectParameter(self.connector, "activeConnector", bool(active))
+        for item in (self.connector, *self.springs):
+            mbs.SetObjectParameter(item, "activeConnector", bool(active))
 
     def update_times(self, duration: float) -> FloatArray:
         """The capture and latch checks: every ``update_interval`` from 0."""
@@ -220,8 +283,12 @@ class DockingLink:
             if due or slow:
                 self.state = LATCHED
                 stiffness, damping = self._matrices(LATCHED)
-                mbs.SetObjectParameter(self.connector, "stiffness", stiffness.tolist())
-                mbs.SetObjectParameter(self.connector, "damping", damping.tolist())
+                K, D = self._connector_matrices(stiffness, damping)
+                mbs.SetObjectParameter(self.connector, "stiffness", K.tolist())
+                mbs.SetObjectParameter(self.connector, "damping", D.tolist())
+                for j, spring in enumerate(self.springs):
+                    mbs.SetObjectParameter(spring, "stiffness", 0.5 * stiffness[j // 2, j // 2])
+                    mbs.SetObjectParameter(spring, "damping", 0.5 * damping[j // 2, j // 2])
                 self._event(t, "latch", rel)
 
     # --- the relative state -----------------------------------------------------------------------------
