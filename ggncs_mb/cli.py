@@ -163,7 +163,8 @@ def describe(scenario) -> str:
         lines.append(f"  link {link.link_name!r}: {link.type} {link.chaser_port} -> {link.target_port}, "
                      f"{link.initially} at the start, capture checked every {link.update_interval_s:g} s"
                      + (", latch" if link.latch is not None else "")
-                     + " (exudyn RigidBodySpringDamper between the port frames; explicit and implicit solvers)")
+                     + " (exudyn items: a RigidBodySpringDamper for the rotation; central SpringDampers for a diagonal "
+                     "translation, else the RigidBodySpringDamper, which then does not conserve angular momentum)")
     pairs = scenario.relative_pairs()
     for chief in dict.fromkeys(chief for chief, _ in pairs):
         lines.append(f"  relative      {', '.join(d for c, d in pairs if c == chief)} about {chief!r} (LVLH, "
