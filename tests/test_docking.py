@@ -327,3 +327,21 @@ def test_a_port_is_placed_from_the_central_bodys_centre_of_mass():
     r0 = recorder[PREFIX + "relative_position_P"][0]
     assert np.allclose(r0, [0.0, 0.0, 0.123], rtol=0.0, atol=1e-12)
     assert [(e["kind"], e["time_s"]) for e in built.links[0].link.events] == [("capture", 1.5)]
+
+
+def test_the_docked_pairs_axial_and_torsion_frequencies():
+    """exudyn's linearisation of the captured, undamped pair (ComputeODE2Eigenvalues) has the axial
+    mode sqrt(k / mu) and the torsion mode about the docking axis (the bodies' x axes) sqrt(k_r / J),
+    J = J_c J_t / (J_c + J_t) of the two x inertias: the two-mass oscillator of a free-free pair
+    (Meirovitch, Elements of Vibration Analysis, ch. 1). Tolerance 1e-6 relative: exudyn's numerical
+    differentiation of the central springs (1 km long) and the connector; the six rigid-body modes are
+    near zero (below 1e-5 rad/s)."""
+    from ggncs_mb.scenario import scenario_from_dict
+
+    built = build(scenario_from_dict(_data(v_close=0.0, gap=0.0, initially="captured", damping=[0.0] * 6)))
+    omega = np.sqrt(np.sort(np.abs(np.asarray(built.mbs.ComputeODE2Eigenvalues()[0]))))
+    assert np.all(omega[:6] < 1e-5)
+    axial = math.sqrt(K_T / MU)
+    torsion = math.sqrt(K_R / (J_C[0, 0] * J_T[0, 0] / (J_C[0, 0] + J_T[0, 0])))
+    for expected in (axial, torsion):
+        assert np.min(np.abs(omega / expected - 1.0)) < 1e-6, (expected, omega)
