@@ -1,0 +1,122 @@
+"""The two-spacecraft G-frame reference (validation/gframe_docked.py): a docked stack on a 6-axis
+spring-damper link, alone against closed forms and conservation, and against exudyn's assembled system.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from validation import gframe
+from validation.gframe_docked import DockedStack, DockingLink, Port, dcm_to_quat, rot_xyz_angles
+
+ROOT = Path(__file__).resolve().parents[1]
+M0, M1 = 1500.0, 800.0  # kg
+I0, I1 = (1200.0, 900.0, 1400.0), (500.0, 300.0, 450.0)  # kg m^2, principal, G axes
+A, B = 1.5, 1.2  # m: the target's port at +A x_G0, the chaser's at -B x_G1 (on the line of the centres of mass)
+K_DIAG = (1.0e5, 2.0e5, 3.0e5, 4.0e4, 5.0e4, 6.0e4)  # N/m (x, y, z), N m/rad (about x, y, z), in P0
+
+
+def _rigid_stack(damping=None) -> DockedStack:
+    target = gframe.Spacecraft(gframe.CentralBody(M0, I0))
+    chaser = gframe.Spacecraft(gframe.CentralBody(M1, I1))
+    return DockedStack(target, chaser, Port((A, 0.0, 0.0)), Port((-B, 0.0, 0.0)),
+                       DockingLink(np.diag(K_DIAG), np.zeros((6, 6)) if damping is None else damping))
+
+
+def _plane_frequencies(k_lat: float, k_rot: float, I0_axis: float, I1_axis: float, sign: float) -> np.ndarray:
+    """The two stack modes of one bending plane, by mobility (written here, not from the reference):
+    the port's lateral displacement and rotation respond to a force f and moment m at the port of a
+    free rigid body with the mobility G = [[1/m + a^2/I, s a/I], [s a/I, 1/I]] (s = +1 for a lateral y
+    force at +a x, turning about z; -1 for a z force, turning about y); the relative port motion obeys
+    e'' = -(G_0 + G_1) K e, so omega^2 are the roots of the 2x2 characteristic quadratic."""
+    G0 = np.array([[1 / M0 + A * A / I0_axis, sign * A / I0_axis], [sign * A / I0_axis, 1 / I0_axis]])
+    G1 = np.array([[1 / M1 + B * B / I1_axis, -sign * B / I1_axis], [-sign * B / I1_axis, 1 / I1_axis]])
+    S = (G0 + G1) @ np.diag([k_lat, k_rot])
+    tr, det = np.trace(S), np.linalg.det(S)
+    disc = math.sqrt(tr * tr / 4 - det)
+    return np.sqrt([tr / 2 - disc, tr / 2 + disc]) / (2 * np.pi)
+
+
+def test_rigid_stack_modes_match_the_closed_forms():
+    """Two rigid bodies on a diagonal 6-axis spring between ports on the line of their centres of mass
+    (principal axes aligned with it): six stack modes, which decouple into
+    axial sqrt(k_x / mu) (mu = m0 m1 / (m0 + m1), the reduced mass; Goldstein, Classical Mechanics,
+    3rd ed., 3.1), torsion sqrt(k_rx (1/I0x + 1/I1x)) (two free discs on a shaft, same reduced-inertia
+    argument) and two two-mode bending planes (x-y with k_y, k_rz; x-z with k_z, k_ry) from the ports'
+    mobility (_plane_frequencies). Six rigid-body zeros. Tolerance 1e-10 relative: both sides are exact,
+    the difference is the round-off of a 12x12 generalized eigen-solve."""
+    stack = _rigid_stack()
+    f = stack.eigenfrequencies(stack.docked_state())
+    kx, ky, kz, krx, kry, krz = K_DIAG
+    mu = M0 * M1 / (M0 + M1)
+    expected = np.sort(np.concatenate([
+        [math.sqrt(kx / mu) / (2 * np.pi), math.sqrt(krx * (1 / I0[0] + 1 / I1[0])) / (2 * np.pi)],
+        _plane_frequencies(ky, krz, I0[2], I1[2], +1.0),
+        _plane_frequencies(kz, kry, I0[1], I1[1], -1.0)]))
+    assert np.all(f[:6] == 0.0)
+    assert np.max(np.abs(f[6:] / expected - 1.0)) < 1e-10, (f[6:], expected)
+
+
+def test_rotation_angles_and_quaternion_helpers_invert_their_matrices():
+    """rot_xyz_angles inverts C = Rx(a) Ry(b) Rz(c) (the matrices written out here) and dcm_to_quat
+    inverts gframe.quat_to_dcm: both to round-off (1e-13)."""
+    def rx(t):
+        return np.array([[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]])
+
+    def ry(t):
+        return np.array([[math.cos(t), 0, math.sin(t)], [0, 1, 0], [-math.sin(t), 0, math.cos(t)]])
+
+    def rz(t):
+        return np.array([[math.cos(t), -math.sin(t), 0], [math.sin(t), math.cos(t), 0], [0, 0, 1]])
+
+    rng = np.random.default_rng(12)
+    for _ in range(50):
+        angles = rng.uniform([-3.0, -1.5, -3.0], [3.0, 1.5, 3.0])
+        assert np.allclose(rot_xyz_angles(rx(angles[0]) @ ry(angles[1]) @ rz(angles[2])), angles, atol=1e-13)
+        q = rng.normal(size=4)
+        q = q / np.linalg.norm(q) * np.sign(q[0])
+        assert np.allclose(dcm_to_quat(gframe.quat_to_dcm(q)), q, atol=1e-13)
+
+
+@pytest.fixture(scope="module")
+def flexible_stack() -> DockedStack:
+    """Target and chaser: the seed 4.3 spacecraft (scenarios/flexible_satellite.toml: hub 1500 kg and two
+    9-mode wings with the grids' rotary inertia), the chaser's hub lighter; ports off the axes."""
+    from ggncs_mb.scenario import load_scenario
+    from validation.compare import reference_spacecraft
+
+    flexsat = reference_spacecraft(load_scenario(ROOT / "scenarios" / "flexible_satellite.toml"))
+    target = gframe.Spacecraft(flexsat.central, flexsat.appendages)
+    chaser = gframe.Spacecraft(gframe.CentralBody(900.0, (700.0, 500.0, 800.0)), flexsat.appendages)
+    K = np.diag([2.0e5, 1.5e5, 1.5e5, 3.0e4, 2.0e4, 2.0e4])
+    K[1, 5] = K[5, 1] = 1.0e4  # a lateral-rotational coupling, as a real capture latch has
+    D = 0.002 * K
+    return DockedStack(target, chaser, Port((1.6, 0.1, -0.05)), Port((-1.3, 0.05, 0.02)), DockingLink(K, D))
+
+
+def test_docked_transient_conserves_linear_and_balances_angular_momentum(flexible_stack: DockedStack):
+    """A post-capture transient of the flexible stack (chaser arriving at 5 cm/s with a lateral and a
+    turning rate, arrays ringing): the total linear momentum is conserved (the link's forces are
+    equal and opposite), to 1e-10 of its size (DOP853 at rtol 1e-12 over 4 s); the angular momentum
+    about I's origin changes exactly by the integrated moment (p_1 - p_0) x F_1 of the link's force
+    pair acting at the two port points (the exudyn connector's definition, module docstring), to 1e-9
+    of the largest angular momentum either spacecraft carries."""
+    stack = flexible_stack
+    x0 = stack.docked_state(relative_velocity_P0=(-0.05, 0.01, 0.005), relative_rate_P0=(0.002, -0.001, 0.003))
+    res = stack.simulate(x0, 4.0, np.linspace(0.0, 4.0, 41), rtol=1e-11, atol=1e-12)
+    mom = [stack.momentum(x) for x in res.x]
+    P = np.array([m["P_I"] for m in mom])
+    L = np.array([m["L_I"] for m in mom])
+    assert np.max(np.abs(P - P[0])) < 1e-10 * np.linalg.norm(P[0])
+    scale = max(float(np.linalg.norm(model.momentum(xk)["L_I"]))
+                for x in res.x for model, xk in zip(stack.models, stack.split(x), strict=True))
+    assert scale > 0
+    assert np.max(np.abs(L - L[0] - res.link_moment_impulse)) < 1e-9 * scale
+    # the moment is second order in the port separation: small, but there
+    assert np.max(np.abs(res.link_moment_impulse)) > 0
+    rel = np.array([stack.relative(x)["dp"] for x in res.x])
+    assert np.ptp(rel[:, 0]) > 1e-5  # the ports do move against the spring
