@@ -120,3 +120,110 @@ def test_docked_transient_conserves_linear_and_balances_angular_momentum(flexibl
     assert np.max(np.abs(res.link_moment_impulse)) > 0
     rel = np.array([stack.relative(x)["dp"] for x in res.x])
     assert np.ptp(rel[:, 0]) > 1e-5  # the ports do move against the spring
+
+
+# --------------------------------------------------------------------------------------------------------
+# against exudyn: the same two spacecraft assembled by ggncs_mb, joined by exudyn's own connector
+# --------------------------------------------------------------------------------------------------------
+class _TestDockingSpring:
+    """A test-only link (tests/test_links.py's pattern): exudyn's ObjectConnectorRigidBodySpringDamper
+    between rigid markers at the two ports on the central bodies (the 'body' ports' bodies), K and D
+    in marker 0 (the target's port). Channels: the connector's DisplacementLocal and Rotation."""
+
+    def __init__(self, name: str, stack: DockedStack):
+        self.name, self.stack = name, stack
+        self.connector: int | None = None
+
+    def add(self, mbs, first_marker: int, second_marker: int) -> None:
+        from exudyn.utilities import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
+
+        markers = []
+        for marker, port in zip((first_marker, second_marker), self.stack.ports, strict=True):
+            body = int(mbs.GetMarker(marker)["bodyNumber"])
+            markers.append(int(mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
+                                                             localPosition=np.asarray(port.position_G).tolist()))))
+        link = self.stack.link
+        self.connector = int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+            markerNumbers=markers, stiffness=np.asarray(link.stiffness).tolist(),
+            damping=np.asarray(link.damping).tolist())))
+
+    def channels(self):
+        from ggncs_mb.outputs.channels import ChannelSpec
+
+        return [ChannelSpec("dp", 3, "m", "P0", "port 1 relative to port 0"),
+                ChannelSpec("theta", 3, "rad", "P0", "xyz angles of port 1 relative to port 0")]
+
+    def sample(self, mbs):
+        import exudyn as exu
+
+        return {"dp": np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.DisplacementLocal)),
+                "theta": np.asarray(mbs.GetObjectOutput(self.connector, exu.OutputVariableType.Rotation))}
+
+    def set_active(self, mbs, active: bool) -> None:
+        mbs.SetObjectParameter(self.connector, "activeConnector", bool(active))
+
+    def update_times(self, duration: float):
+        return np.zeros(0)
+
+    def apply(self, mbs, t: float) -> None:
+        pass
+
+
+def _docked_scenario(stack: DockedStack, x0: np.ndarray, duration: float):
+    """Both spacecraft of flexible_satellite.toml's kind (the chaser's hub the reference's), placed and
+    moving as the reference's stacked state x0 (identity attitudes, no gravity, no loads)."""
+    import tomllib
+
+    from ggncs_mb.scenario import scenario_from_dict
+
+    data = tomllib.loads((ROOT / "scenarios" / "flexible_satellite.toml").read_text())
+    vehicle = data["vehicles"]["flexsat"]
+    for app in vehicle["appendages"]:
+        app["modes_file"] = str(ROOT / "fem_modes" / "solar_array.modeset.h5")
+    chaser_body = stack.models[1].spacecraft.central
+    chaser = {**vehicle, "body": {"mass_kg": chaser_body.mass,
+                                  "inertia_kg_m2": np.diag(chaser_body.inertia_G).tolist()}}
+    data["vehicles"] = {"target": vehicle, "chaser": chaser}
+    entries = []
+    for name, model, xk in zip(("target", "chaser"), stack.models, stack.split(x0), strict=True):
+        s = model.unpack(xk)
+        assert np.allclose(s.q_IG, [1.0, 0.0, 0.0, 0.0], atol=1e-15)
+        entries.append({"name": name, "vehicle": name,
+                        "orbit": {"type": "cartesian", "position_km": (s.r_I / 1e3).tolist(),
+                                  "velocity_km_s": (s.v_I / 1e3).tolist()},
+                        "attitude": {"omega_B_deg_s": np.degrees(s.omega_G).tolist()}})
+    data["spacecraft"] = entries
+    data["simulation"] = {"duration_s": duration, "solver": "dopri5", "output_step_s": 0.01}
+    data["outputs"] = {"plots": []}
+    return scenario_from_dict(data)
+
+
+def _exudyn_stack(stack: DockedStack, x0: np.ndarray, duration: float):
+    from ggncs_mb.assembly import build
+    from ggncs_mb.links import LinkSpec, PortRef
+
+    link = _TestDockingSpring("dock", stack)
+    return build(_docked_scenario(stack, x0, duration),
+                 links=[LinkSpec(link, PortRef("target", "body"), PortRef("chaser", "body"))])
+
+
+DOCKED_AT = np.array([7000e3, 0.0, 0.0])  # m: where the target is (no gravity: only exudyn's origin moves)
+
+
+def test_docked_stack_eigenfrequencies_agree_with_exudyn(flexible_stack: DockedStack):
+    """The coupled frequencies of the docked stack (two hubs, four 9-mode wings, the link's 6x6
+    stiffness with a lateral-rotational coupling): exudyn's ComputeODE2Eigenvalues of the assembled
+    system (FFRF wings with offset points for the grids' rotary inertia, the connector's stiffness by
+    exudyn's numerical Jacobian) against the reference's M and K (module docstring of
+    gframe_docked.py), 1e-6 relative as the issue asks. 6 rigid-body zeros and 36 + 6 frequencies."""
+    stack = flexible_stack
+    x0 = stack.docked_state(r_I=DOCKED_AT)
+    f_ref = stack.eigenfrequencies(x0)
+    built = _exudyn_stack(stack, x0, 1.0)
+    values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)[0])
+    f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
+    elastic = f_ref > 1e-6
+    assert elastic.sum() == 4 * 9 + 6
+    assert f_exu.size == f_ref.size
+    f_exu = f_exu[-elastic.sum():]
+    assert np.max(np.abs(f_exu / f_ref[elastic] - 1.0)) < 1e-6, (f_exu, f_ref[elastic])

@@ -158,11 +158,12 @@ def _wheel_motor(loads, name: str):
     return torque, [t for _, start, end in commands for t in (start, end) if np.isfinite(t)]
 
 
-def reference_spacecraft(scenario: Scenario, translational: bool = False) -> gframe.Spacecraft:
-    """The G-frame model of the scenario's first spacecraft: its appendages on their joints, its wheels
-    (motor torques from its wheel_torque loads; their torque and speed limits are not modelled there).
-    ``translational=True`` drops the grids' rotary inertia (the former translational-only FFRF body)."""
-    instance = scenario.spacecraft[0]
+def reference_spacecraft(scenario: Scenario, translational: bool = False, index: int = 0) -> gframe.Spacecraft:
+    """The G-frame model of the scenario's spacecraft ``index`` (the first by default): its appendages on
+    their joints, its wheels (motor torques from its wheel_torque loads; their torque and speed limits are
+    not modelled there). ``translational=True`` drops the grids' rotary inertia (the former
+    translational-only FFRF body)."""
+    instance = scenario.spacecraft[index]
     vehicle = scenario.vehicle_of(instance)
     body = vehicle.body
     mass, inertia, com_G = body.mass_properties(scenario.base_dir)
