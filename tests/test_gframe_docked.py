@@ -171,7 +171,10 @@ class _TestDockingSpring:
 
 def _docked_scenario(stack: DockedStack, x0: np.ndarray, duration: float):
     """Both spacecraft of flexible_satellite.toml's kind (the chaser's hub the reference's), placed and
-    moving as the reference's stacked state x0 (identity attitudes, no gravity, no loads)."""
+    moving as the reference's stacked state x0 shifted by DOCKED_AT (identity attitudes, no gravity, no
+    loads). The reference runs at I's origin: 7000 km positions would put round-off of 1e-9 m into its
+    port separation, noise of 2e-4 N through the link's stiffness that stalls an adaptive step at 1e-12;
+    nothing in a free stack depends on where it is."""
     import tomllib
 
     from ggncs_mb.scenario import scenario_from_dict
@@ -189,7 +192,7 @@ def _docked_scenario(stack: DockedStack, x0: np.ndarray, duration: float):
         s = model.unpack(xk)
         assert np.allclose(s.q_IG, [1.0, 0.0, 0.0, 0.0], atol=1e-15)
         entries.append({"name": name, "vehicle": name,
-                        "orbit": {"type": "cartesian", "position_km": (s.r_I / 1e3).tolist(),
+                        "orbit": {"type": "cartesian", "position_km": ((s.r_I + DOCKED_AT) / 1e3).tolist(),
                                   "velocity_km_s": (s.v_I / 1e3).tolist()},
                         "attitude": {"omega_B_deg_s": np.degrees(s.omega_G).tolist()}})
     data["spacecraft"] = entries
@@ -207,6 +210,7 @@ def _exudyn_stack(stack: DockedStack, x0: np.ndarray, duration: float):
                  links=[LinkSpec(link, PortRef("target", "body"), PortRef("chaser", "body"))])
 
 
+DURATION = 1.5  # s of the transient test
 DOCKED_AT = np.array([7000e3, 0.0, 0.0])  # m: where the target is (no gravity: only exudyn's origin moves)
 
 
@@ -217,7 +221,7 @@ def test_docked_stack_eigenfrequencies_agree_with_exudyn(flexible_stack: DockedS
     exudyn's numerical Jacobian) against the reference's M and K (module docstring of
     gframe_docked.py), 1e-6 relative as the issue asks. 6 rigid-body zeros and 36 + 6 frequencies."""
     stack = flexible_stack
-    x0 = stack.docked_state(r_I=DOCKED_AT)
+    x0 = stack.docked_state()
     f_ref = stack.eigenfrequencies(x0)
     built = _exudyn_stack(stack, x0, 1.0)
     values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)[0])
@@ -227,3 +231,40 @@ def test_docked_stack_eigenfrequencies_agree_with_exudyn(flexible_stack: DockedS
     assert f_exu.size == f_ref.size
     f_exu = f_exu[-elastic.sum():]
     assert np.max(np.abs(f_exu / f_ref[elastic] - 1.0)) < 1e-6, (f_exu, f_ref[elastic])
+
+
+def test_post_capture_transient_agrees_with_exudyn(flexible_stack: DockedStack):
+    """A post-capture transient: the chaser arrives on the stiff link (its ports coincident, 5 cm/s
+    closing, 1 cm/s and 0.5 cm/s lateral, turning at 0.1-0.2 deg/s relative), the link damped at 0.2 %
+    of its stiffness per second, the four wings ringing. exudyn (DOPRI5 at 1e-12, the project's
+    default) against the reference (DOP853 at 1e-12) over 1.5 s (about 25 s of test): each hub's angular
+    rate, the ports'
+    relative displacement and x-y-z angles (exudyn's connector output against the reference's
+    definition of the same) and every wing's modal coordinates, each to 1e-6 of its range (the issue's
+    tolerance; both integrators are far tighter, what is left is the formulations' difference)."""
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.simulation import Simulation
+
+    stack = flexible_stack
+    x0 = stack.docked_state(relative_velocity_P0=(-0.05, 0.01, 0.005),
+                            relative_rate_P0=(0.002, -0.001, 0.003))
+    built = _exudyn_stack(stack, x0, DURATION)
+    recorder = MemoryRecorder()
+    assert Simulation(built).run(recorder, progress=False).status == "completed"
+    t = np.asarray(recorder.t)
+    ref = stack.simulate(x0, DURATION, t)
+    assert np.allclose(ref.t, t, rtol=0, atol=1e-12)
+
+    def close(name, exu_values, ref_values):
+        span = float(np.max(np.ptp(ref_values, axis=0)))
+        error = float(np.max(np.abs(np.asarray(exu_values) - ref_values))) / span
+        assert span > 0 and error < 1e-6, (name, error, span)
+
+    rel = [stack.relative(x) for x in ref.x]
+    close("dp", recorder["target/link_dock_dp"], np.array([r["dp"] for r in rel]))
+    close("theta", recorder["target/link_dock_theta"], np.array([r["theta"] for r in rel]))
+    for name, model, k in (("target", stack.models[0], 0), ("chaser", stack.models[1], 1)):
+        states = [model.unpack(stack.split(x)[k]) for x in ref.x]
+        close(f"{name} omega_B", recorder[f"{name}/omega_B"], np.array([s.omega_G for s in states]))
+        for app in model.mode_slices:
+            close(f"{name} {app}", recorder[f"{name}/modal_{app}"], np.array([s.eta[app] for s in states]))
