@@ -127,11 +127,21 @@ class DockingLink:
 
     stiffness (6x6: N/m on dp, N m/rad on theta and their couplings), damping (6x6: N s/m, N m s/rad),
     offset (6: m and rad) the rest values of [dp, theta]; see the module docstring for the definitions.
+
+    translation="connector": the whole 6x6 acts as exudyn's RigidBodySpringDamper (module docstring).
+    translation="springs": the translational part is the frame-indifferent one of ggncs_mb's docking link
+    (ggncs_mb/links/docking.py): for each P0 axis e_i two point-to-point springs (stiffness k_i/2, damping
+    c_i/2, rest length arm_m) from anchors fixed in the target at p_0 +- arm_m C_IP0 e_i to the chaser's
+    port point, force along the line (k (l - L) + c dl/dt); central forces, so the stack's angular momentum
+    is conserved exactly. The translational blocks must then be diagonal and uncoupled from the rotational
+    ones, which act as in the connector (torques only). Linearised about the mated pose both are the same.
     """
 
     stiffness: ArrayLike
     damping: ArrayLike = tuple(tuple(0.0 for _ in range(6)) for _ in range(6))
     offset: ArrayLike = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    translation: str = "connector"
+    arm_m: float = 1000.0
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping"):
@@ -145,11 +155,23 @@ class DockingLink:
         if off.shape != (6,):
             raise ValueError("DockingLink.offset must have 6 elements")
         object.__setattr__(self, "offset", off)
+        if self.translation not in ("connector", "springs"):
+            raise ValueError(f"DockingLink.translation must be 'connector' or 'springs', got {self.translation!r}")
+        if self.translation == "springs":
+            for name in ("stiffness", "damping"):
+                arr = getattr(self, name)
+                off_diag = arr[0:3, 0:3] - np.diag(np.diag(arr[0:3, 0:3]))
+                if np.any(off_diag) or np.any(arr[0:3, 3:6]) or np.any(arr[3:6, 0:3]):
+                    raise ValueError(f"DockingLink.{name}: translation='springs' needs diagonal, uncoupled "
+                                     "translational blocks")
+            if np.any(off[0:3]) or not self.arm_m > 0:
+                raise ValueError("DockingLink: translation='springs' needs a zero translational offset, arm_m > 0")
 
 
 @dataclass
 class DockedResult:
-    """t (s), x (n_t, nx) stacked states, link_moment_impulse (n_t, 3): int (p_1 - p_0) x F_1 dt (N m s, I)."""
+    """t (s), x (n_t, nx) stacked states, link_moment_impulse (n_t, 3): the time integral of the link's total
+    moment about I's origin, (p_1 - p_0) x F_1 for the connector, zero for the springs (N m s, I)."""
 
     t: FloatArray
     x: FloatArray
@@ -229,21 +251,52 @@ class DockedStack:
         u = np.concatenate([rel["dp"], rel["theta"]]) - self.link.offset
         return self.link.stiffness @ u + self.link.damping @ np.concatenate([rel["dv"], rel["domega"]])
 
-    def _link_generalized(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """The link's generalized forces on the target's and the chaser's velocity rows, and its moment."""
+    def _link_loads(self, x: FloatArray) -> list[tuple[int, FloatArray, FloatArray, FloatArray]]:
+        """The link's loads: (spacecraft k, point in G_k (m), force F_I (N), torque tau_I (N m)) each."""
         ports = self.port_states(x)
-        C_IP0 = ports[0][1]
+        (p0, C_IP0, v0, _), (p1, _, v1, _) = ports
         w = self.link_wrench_P0(x)
-        F1, tau1 = -C_IP0 @ w[0:3], -C_IP0 @ w[3:6]
-        Qs = []
-        for model, port, xk, sign in zip(self.models, self.ports, self.split(x), (-1.0, 1.0), strict=True):
-            C_GI = quat_to_dcm(xk[3:7]).T
-            Q = np.zeros(model.nu)
-            F, tau = sign * F1, sign * tau1
-            Q[0:3] = F
-            Q[3:6] = np.cross(port.position_G, C_GI @ F) + C_GI @ tau
-            Qs.append(Q)
-        return Qs[0], Qs[1], np.cross(ports[1][0] - ports[0][0], F1)
+        P0, P1 = self.ports
+        tau1 = -C_IP0 @ w[3:6]
+        if self.link.translation == "connector":
+            F1 = -C_IP0 @ w[0:3]
+            return [(1, P1.position_G, F1, tau1), (0, P0.position_G, -F1, -tau1)]
+        loads = [(1, P1.position_G, np.zeros(3), tau1), (0, P0.position_G, np.zeros(3), -tau1)]
+        x0 = self.split(x)[0]
+        m0 = self.models[0]
+        C_IG0 = quat_to_dcm(x0[3:7])
+        u0 = x0[m0.nq:m0.nx]
+        L = self.link.arm_m
+        for i in range(3):
+            k, c = 0.5 * self.link.stiffness[i, i], 0.5 * self.link.damping[i, i]
+            if k == 0.0 and c == 0.0:
+                continue
+            for sign in (1.0, -1.0):
+                anchor_G = P0.position_G + sign * L * P0.C_GP[:, i]
+                a_I = x0[0:3] + C_IG0 @ anchor_G
+                va_I = u0[0:3] + C_IG0 @ np.cross(u0[3:6], anchor_G)
+                s_I = p1 - a_I
+                length = float(np.linalg.norm(s_I))
+                n_I = s_I / length
+                rate = float(n_I @ (v1 - va_I))
+                F1 = -(k * (length - L) + c * rate) * n_I
+                loads += [(1, P1.position_G, F1, np.zeros(3)), (0, anchor_G, -F1, np.zeros(3))]
+        del p0, v0
+        return loads
+
+    def _link_generalized(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The link's generalized forces on the target's and the chaser's velocity rows, and its total moment
+        about I's origin (N m; zero for central forces and opposite torques)."""
+        Qs = [np.zeros(m.nu) for m in self.models]
+        moment = np.zeros(3)
+        xs = self.split(x)
+        C_IG = [quat_to_dcm(xk[3:7]) for xk in xs]
+        for k, point_G, F, tau in self._link_loads(x):
+            C_GI = C_IG[k].T
+            Qs[k][0:3] += F
+            Qs[k][3:6] += np.cross(point_G, C_GI @ F) + C_GI @ tau
+            moment += np.cross(xs[k][0:3] + C_IG[k] @ point_G, F) + tau
+        return Qs[0], Qs[1], moment
 
     # ----------------------------------------------------------------------------------------------------
     def state_derivative(self, t: float, x: ArrayLike) -> FloatArray:
