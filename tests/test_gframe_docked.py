@@ -268,3 +268,86 @@ def test_post_capture_transient_agrees_with_exudyn(flexible_stack: DockedStack):
         close(f"{name} omega_B", recorder[f"{name}/omega_B"], np.array([s.omega_G for s in states]))
         for app in model.mode_slices:
             close(f"{name} {app}", recorder[f"{name}/modal_{app}"], np.array([s.eta[app] for s in states]))
+
+
+# --------------------------------------------------------------------------------------------------------
+# against the project's own docking link (ggncs_mb/links/docking.py), started captured
+# --------------------------------------------------------------------------------------------------------
+RY = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # a port's z axis along body +x
+C_FLIP = np.diag([1.0, -1.0, -1.0])  # the chaser's port turned 180 deg about x when mated (docking.py)
+K_DOCK = (2.0e5, 1.5e5, 1.8e5, 3.0e4, 2.0e4, 2.5e4)  # N/m, N m/rad in the target port frame P
+
+
+@pytest.fixture(scope="module")
+def project_link_stack() -> DockedStack:
+    """The flexible pair of ``flexible_stack`` with the ports of docking.py's convention (the target's
+    port z along its +x, the chaser's along its -x) and its link: diagonal K, D = 0.002 K, the
+    translation as its frame-indifferent springs (DockingLink(translation='springs'))."""
+    from ggncs_mb.scenario import load_scenario
+    from validation.compare import reference_spacecraft
+
+    flexsat = reference_spacecraft(load_scenario(ROOT / "scenarios" / "flexible_satellite.toml"))
+    target = gframe.Spacecraft(flexsat.central, flexsat.appendages)
+    chaser = gframe.Spacecraft(gframe.CentralBody(900.0, (700.0, 500.0, 800.0)), flexsat.appendages)
+    K = np.diag(K_DOCK)
+    return DockedStack(target, chaser, Port((1.6, 0.1, -0.05), RY), Port((-1.3, 0.05, 0.02), RY @ C_FLIP @ C_FLIP),
+                       DockingLink(K, 0.002 * K, translation="springs"))
+
+
+def _project_link_scenario(stack: DockedStack, x0: np.ndarray, duration: float):
+    from ggncs_mb.frames.quaternion import matrix_to_quat
+    from ggncs_mb.scenario import scenario_from_dict
+
+    scenario = _docked_scenario(stack, x0, duration)
+    data = scenario.model_dump(mode="json", exclude_unset=True)
+    data["vehicles"]["target"]["docking_ports"] = [{
+        "name": "fwd", "position_G_m": list(stack.ports[0].position_G), "type": "drogue",
+        "orientation": {"q": matrix_to_quat(RY).tolist()}}]
+    data["vehicles"]["chaser"]["docking_ports"] = [{
+        "name": "aft", "position_G_m": list(stack.ports[1].position_G), "type": "probe",
+        "orientation": {"q": matrix_to_quat(RY @ C_FLIP).tolist()}}]
+    data["links"] = [{"type": "docking", "chaser_port": "chaser.aft", "target_port": "target.fwd",
+                      "stiffness": list(K_DOCK), "damping": [0.002 * k for k in K_DOCK],
+                      "initially": "captured"}]
+    return scenario_from_dict(data)
+
+
+def test_project_docking_link_stack_frequencies_and_transient_agree(project_link_stack: DockedStack):
+    """ggncs_mb's docking link (started captured) between the two flexible spacecraft against the
+    reference with the same link physics (springs for the translation, the connector's torques):
+    the coupled eigenfrequencies to 1e-6 relative, and a post-capture transient over 1.5 s (as
+    test_post_capture_transient_agrees_with_exudyn) in the hubs' rates, the ports' relative position
+    in P and every wing's modal coordinates, to 1e-6 of each range."""
+    from ggncs_mb.assembly import build
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.simulation import Simulation
+
+    stack = project_link_stack
+    x_rest = stack.docked_state()
+    built = build(_project_link_scenario(stack, x_rest, 1.0))
+    values = np.asarray(built.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)[0])
+    f_exu = np.sort(np.sqrt(np.abs(values)) / (2 * np.pi))
+    f_ref = stack.eigenfrequencies(x_rest)
+    elastic = f_ref > 1e-6
+    assert elastic.sum() == 42 and f_exu.size == f_ref.size
+    assert np.max(np.abs(f_exu[-42:] / f_ref[elastic] - 1.0)) < 1e-6, (f_exu[-42:], f_ref[elastic])
+
+    x0 = stack.docked_state(relative_velocity_P0=(0.01, 0.005, -0.05), relative_rate_P0=(0.002, -0.001, 0.003))
+    built = build(_project_link_scenario(stack, x0, DURATION))
+    recorder = MemoryRecorder()
+    assert Simulation(built).run(recorder, progress=False).status == "completed"
+    t = np.asarray(recorder.t)
+    ref = stack.simulate(x0, DURATION, t)
+
+    def close(name, exu_values, ref_values):
+        span = float(np.max(np.ptp(ref_values, axis=0)))
+        error = float(np.max(np.abs(np.asarray(exu_values) - ref_values))) / span
+        assert span > 0 and error < 1e-6, (name, error, span)
+
+    close("relative position", recorder["chaser/link_chaser_target_relative_position_P"],
+          np.array([stack.relative(x)["dp"] for x in ref.x]))
+    for name, model, k in (("target", stack.models[0], 0), ("chaser", stack.models[1], 1)):
+        states = [model.unpack(stack.split(x)[k]) for x in ref.x]
+        close(f"{name} omega_B", recorder[f"{name}/omega_B"], np.array([s.omega_G for s in states]))
+        for app in model.mode_slices:
+            close(f"{name} {app}", recorder[f"{name}/modal_{app}"], np.array([s.eta[app] for s in states]))
