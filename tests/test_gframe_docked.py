@@ -317,7 +317,10 @@ def test_project_docking_link_stack_frequencies_and_transient_agree(project_link
     reference with the same link physics (springs for the translation, the connector's torques):
     the coupled eigenfrequencies to 1e-6 relative, and a post-capture transient over 1.5 s (as
     test_post_capture_transient_agrees_with_exudyn) in the hubs' rates, the ports' relative position
-    in P and every wing's modal coordinates, to 1e-6 of each range."""
+    in P and every wing's modal coordinates, to 1e-6 of each range. Measured (13:01, this machine):
+    2.5e-7 on the relative position, 1e-7-2e-7 on the rates, 3e-8 on the modes; the reference with the
+    connector's translation instead of the springs differs by 1e-5-1.5e-4 (their second-order couple),
+    so the comparison tells the two link definitions apart."""
     from ggncs_mb.assembly import build
     from ggncs_mb.results import MemoryRecorder
     from ggncs_mb.simulation import Simulation
@@ -351,3 +354,22 @@ def test_project_docking_link_stack_frequencies_and_transient_agree(project_link
         close(f"{name} omega_B", recorder[f"{name}/omega_B"], np.array([s.omega_G for s in states]))
         for app in model.mode_slices:
             close(f"{name} {app}", recorder[f"{name}/modal_{app}"], np.array([s.eta[app] for s in states]))
+
+
+def test_spring_link_reference_conserves_angular_momentum(project_link_stack: DockedStack):
+    """With the translation as central point springs and the rotation as opposite torques, the link's
+    loads have no resultant moment: the reference's stack conserves its linear and angular momentum
+    through a post-capture transient, to 1e-10 and 1e-9 of the largest momentum either spacecraft carries
+    (DOP853 at 1e-11 over 2 s; the issue asks 1e-9 of the two-spacecraft system)."""
+    stack = project_link_stack
+    x0 = stack.docked_state(relative_velocity_P0=(0.01, 0.005, -0.05), relative_rate_P0=(0.002, -0.001, 0.003))
+    res = stack.simulate(x0, 2.0, np.linspace(0.0, 2.0, 21), rtol=1e-11, atol=1e-12)
+    assert np.max(np.abs(res.link_moment_impulse)) < 1e-12
+    mom = [stack.momentum(x) for x in res.x]
+    P = np.array([m["P_I"] for m in mom])
+    L = np.array([m["L_I"] for m in mom])
+    parts = [model.momentum(xk) for x in res.x for model, xk in zip(stack.models, stack.split(x), strict=True)]
+    p_scale = max(float(np.linalg.norm(m["P_I"])) for m in parts)
+    l_scale = max(float(np.linalg.norm(m["L_I"])) for m in parts)
+    assert np.max(np.abs(P - P[0])) < 1e-10 * p_scale
+    assert np.max(np.abs(L - L[0])) < 1e-9 * l_scale
