@@ -373,3 +373,23 @@ def test_spring_link_reference_conserves_angular_momentum(project_link_stack: Do
     l_scale = max(float(np.linalg.norm(m["L_I"])) for m in parts)
     assert np.max(np.abs(P - P[0])) < 1e-10 * p_scale
     assert np.max(np.abs(L - L[0])) < 1e-9 * l_scale
+
+
+def test_docked_stack_report_rows_from_the_scenario(project_link_stack: DockedStack):
+    """validation.compare_docked builds the reference stack from the scenario itself (its ports, link
+    matrices and initial states) and gives the report rows: every row passes on the captured flexible
+    pair (frequencies 1e-6 relative, histories over 0.5 s 1e-6 of range, as the tests above), and the
+    stack it builds has the fixture's frequencies (the same inputs read another way) to 1e-12."""
+    from validation.compare_docked import docked_stack_rows, reference_docked_stack
+
+    stack = project_link_stack
+    x0 = stack.docked_state(relative_velocity_P0=(0.01, 0.005, -0.05), relative_rate_P0=(0.002, -0.001, 0.003))
+    scenario = _project_link_scenario(stack, x0, 0.5)
+    built_stack, x_scenario, names = reference_docked_stack(scenario)
+    assert names == ["target", "chaser"] and built_stack.link.translation == "springs"
+    assert np.allclose(x_scenario, x0, rtol=0, atol=1e-9)
+    f = stack.eigenfrequencies(x0)
+    assert np.allclose(built_stack.eigenfrequencies(x_scenario), f, rtol=1e-12, atol=1e-12)
+    rows = docked_stack_rows(scenario)
+    assert len(rows) == 1 + 1 + 2 * 3
+    assert all(row.passed and not row.skipped for row in rows), [(r.name, r.error) for r in rows]
