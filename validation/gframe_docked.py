@@ -38,6 +38,13 @@ symmetric). The two forces act at different points when the ports are apart, so 
 is to second order in the separation); :meth:`DockedStack.simulate` integrates that moment so the balance
 L(t) - L(0) = int (p_1 - p_0) x F_1 dt can be checked exactly, and linear momentum is conserved exactly.
 
+(These definitions were read from the item's C++ source in exudyn's public repository; that they are
+1.13.6's is shown by tests/test_gframe_docked.py, where a stack on that connector agrees with this reference
+to 3e-9 in frequency and 1e-6 of range in a transient.) ``DockingLink(translation="springs")`` replaces the
+translational part by the frame-indifferent springs of ggncs_mb's docking link (ggncs_mb/links/docking.py:
+for each P0 axis two point springs from target anchors at +-arm_m along it to the chaser's port point):
+central forces, so the stack's angular momentum is conserved exactly; linearised, both are the same.
+
 Linearisation (coupled eigenfrequencies)
 ---------------------------------------
 About the docked rest state (ports coincident and aligned, offset zero, every velocity zero, modal coordinates
