@@ -190,21 +190,22 @@ def test_momentum_is_conserved_through_capture_and_latch():
     assert np.max(np.abs(total)) < 1e-9 * np.max(np.abs(f_t))
 
 
-@pytest.mark.xfail(strict=True, reason="exudyn's RigidBodySpringDamper leaves out the couple (p_c - p_t) x F: "
-                                       "a link with coupled (non-diagonal) translational matrices does not "
-                                       "conserve angular momentum (left out)")
-def test_angular_momentum_with_a_coupled_translational_stiffness():
-    """The known gap (ggncs_mb.links.docking): a 6x6 stiffness with an xy coupling goes to the
-    connector whole, and at a 1 cm offset the angular momentum drifts (measured 0.44 of it over 4 s).
-    Strict xfail: it turns into a failure the day the link conserves it, so the limit is removed from
-    the docs then."""
+def test_a_coupled_translational_stiffness_is_refused_by_name():
+    """The known gap (ggncs_mb.links.docking): a 6x6 matrix with a coupled translational block would
+    go to exudyn's RigidBodySpringDamper whole, which leaves out the couple of its offset force pair;
+    measured, an xy coupling of 10 N/m at a 1 cm offset lost 0.44 of the angular momentum in 4 s. The
+    scenario refuses it, naming the matrix, rather than give that run."""
+    from ggncs_mb.scenario import scenario_from_dict
+    from ggncs_mb.scenario.loader import ScenarioError
+
     stiffness = np.diag([K_T, 2 * K_T, 3 * K_T, K_R, K_R, K_R])
     stiffness[0, 1] = stiffness[1, 0] = 10.0
-    built, rec = _run(v_close=0.05, gap=0.123, lateral=0.01, duration=4.0, stiffness=stiffness.tolist(),
-                      omega_chaser_deg_s=(0.0, 0.5, 0.5), step=0.002)
-    assert not built.links[0].link.central
-    _, H = _momenta(rec)
-    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-9 * np.linalg.norm(H[0])
+    with pytest.raises((ScenarioError, ValueError)) as info:
+        scenario_from_dict(_data(stiffness=stiffness.tolist()))
+    assert "stiffness: coupled translational terms" in str(info.value)
+    coupled_rotation = np.diag([K_T, K_T, K_T, K_R, K_R, K_R])
+    coupled_rotation[3, 4] = coupled_rotation[4, 3] = 1.0  # rotational coupling is carried exactly
+    scenario_from_dict(_data(stiffness=coupled_rotation.tolist()))
 
 
 @pytest.mark.parametrize(("case", "kwargs", "expected"), [

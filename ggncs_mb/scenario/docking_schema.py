@@ -50,6 +50,23 @@ class DockingPortSection(Section):
         return self
 
 
+def _coupling_problems(matrices: dict[str, list | None]) -> list[str]:
+    """Matrices the docking link cannot carry: translation held by central springs needs a diagonal
+    translational block and no translation-rotation coupling. exudyn 1.13.6's
+    RigidBodySpringDamper, which would take a coupled one, leaves out the couple of its offset force
+    pair, so the two spacecraft's angular momentum is not conserved (measured: 0.44 of it in 4 s)."""
+    import numpy as np
+
+    problems = []
+    for name, value in matrices.items():
+        if value is None or not isinstance(value[0], list):
+            continue
+        m = np.asarray(value, dtype=float)
+        if np.count_nonzero(m[:3, :3] - np.diag(np.diag(m[:3, :3]))) or np.any(m[:3, 3:]) or np.any(m[3:, :3]):
+            problems.append(name)
+    return problems
+
+
 class LatchSection(Section):
     """After capture, the link stiffens to ``stiffness`` (a stiffer spring) when ``after_s`` have passed
     or all relative rates fall below the thresholds, whichever comes first. A true rigid joint needs
@@ -95,6 +112,15 @@ class DockingLinkSection(Section):
             raise PydanticCustomError("port", "chaser_port and target_port are on the same spacecraft")
         if self.initially == "latched" and self.latch is None:
             raise PydanticCustomError("latch", "initially = 'latched' needs a [links.latch] table")
+        coupled = _coupling_problems({"stiffness": self.stiffness, "damping": self.damping,
+                                      "latch.stiffness": self.latch.stiffness if self.latch else None,
+                                      "latch.damping": self.latch.damping if self.latch else None})
+        if coupled:
+            raise PydanticCustomError(
+                "coupling", "{names}: coupled translational terms (off the diagonal of the translational 3x3 "
+                "block, or between translation and rotation) are not supported: the link would not conserve "
+                "angular momentum (exudyn's RigidBodySpringDamper leaves out the couple of its offset force); "
+                "give the translational part as a diagonal", {"names": ", ".join(coupled)})
         return self
 
     @property
