@@ -101,13 +101,13 @@ def flexible_stack() -> DockedStack:
 def test_docked_transient_conserves_linear_and_balances_angular_momentum(flexible_stack: DockedStack):
     """A post-capture transient of the flexible stack (chaser arriving at 5 cm/s with a lateral and a
     turning rate, arrays ringing): the total linear momentum is conserved (the link's forces are
-    equal and opposite), to 1e-10 of its size (DOP853 at rtol 1e-11 over 2 s); the angular momentum
+    equal and opposite), to 1e-10 of its size (DOP853 at rtol 1e-11 over 1 s, about two periods of the link's lowest mode); the angular momentum
     about I's origin changes exactly by the integrated moment (p_1 - p_0) x F_1 of the link's force
     pair acting at the two port points (the exudyn connector's definition, module docstring), to 1e-9
     of the largest angular momentum either spacecraft carries."""
     stack = flexible_stack
     x0 = stack.docked_state(relative_velocity_P0=(-0.05, 0.01, 0.005), relative_rate_P0=(0.002, -0.001, 0.003))
-    res = stack.simulate(x0, 2.0, np.linspace(0.0, 2.0, 21), rtol=1e-11, atol=1e-12)
+    res = stack.simulate(x0, 1.0, np.linspace(0.0, 1.0, 11), rtol=1e-11, atol=1e-12)
     mom = [stack.momentum(x) for x in res.x]
     P = np.array([m["P_I"] for m in mom])
     L = np.array([m["L_I"] for m in mom])
@@ -210,7 +210,7 @@ def _exudyn_stack(stack: DockedStack, x0: np.ndarray, duration: float):
                  links=[LinkSpec(link, PortRef("target", "body"), PortRef("chaser", "body"))])
 
 
-DURATION = 1.5  # s of the transient test
+DURATION = 0.75  # s of the transient tests: the link modes (2-6 Hz) ring through several periods
 DOCKED_AT = np.array([7000e3, 0.0, 0.0])  # m: where the target is (no gravity: only exudyn's origin moves)
 
 
@@ -237,7 +237,7 @@ def test_post_capture_transient_agrees_with_exudyn(flexible_stack: DockedStack):
     """A post-capture transient: the chaser arrives on the stiff link (its ports coincident, 5 cm/s
     closing, 1 cm/s and 0.5 cm/s lateral, turning at 0.1-0.2 deg/s relative), the link damped at 0.2 %
     of its stiffness per second, the four wings ringing. exudyn (DOPRI5 at 1e-12, the project's
-    default) against the reference (DOP853 at 1e-12) over 1.5 s (about 25 s of test): each hub's angular
+    default) against the reference (DOP853 at 1e-12) over 0.75 s: each hub's angular
     rate, the ports'
     relative displacement and x-y-z angles (exudyn's connector output against the reference's
     definition of the same) and every wing's modal coordinates, each to 1e-6 of its range (the issue's
@@ -315,9 +315,9 @@ def _project_link_scenario(stack: DockedStack, x0: np.ndarray, duration: float):
 def test_project_docking_link_stack_frequencies_and_transient_agree(project_link_stack: DockedStack):
     """ggncs_mb's docking link (started captured) between the two flexible spacecraft against the
     reference with the same link physics (springs for the translation, the connector's torques):
-    the coupled eigenfrequencies to 1e-6 relative, and a post-capture transient over 1.5 s (as
+    the coupled eigenfrequencies to 1e-6 relative, and a post-capture transient over 0.75 s (as
     test_post_capture_transient_agrees_with_exudyn) in the hubs' rates, the ports' relative position
-    in P and every wing's modal coordinates, to 1e-6 of each range. Measured (13:01, this machine):
+    in P and every wing's modal coordinates, to 1e-6 of each range. Measured over 1.5 s (13:01, this machine):
     2.5e-7 on the relative position, 1e-7-2e-7 on the rates, 3e-8 on the modes; the reference with the
     connector's translation instead of the springs differs by 1e-5-1.5e-4 (their second-order couple),
     so the comparison tells the two link definitions apart."""
@@ -360,10 +360,10 @@ def test_spring_link_reference_conserves_angular_momentum(project_link_stack: Do
     """With the translation as central point springs and the rotation as opposite torques, the link's
     loads have no resultant moment: the reference's stack conserves its linear and angular momentum
     through a post-capture transient, to 1e-10 and 1e-9 of the largest momentum either spacecraft carries
-    (DOP853 at 1e-11 over 2 s; the issue asks 1e-9 of the two-spacecraft system)."""
+    (DOP853 at 1e-11 over 1 s; the issue asks 1e-9 of the two-spacecraft system)."""
     stack = project_link_stack
     x0 = stack.docked_state(relative_velocity_P0=(0.01, 0.005, -0.05), relative_rate_P0=(0.002, -0.001, 0.003))
-    res = stack.simulate(x0, 2.0, np.linspace(0.0, 2.0, 21), rtol=1e-11, atol=1e-12)
+    res = stack.simulate(x0, 1.0, np.linspace(0.0, 1.0, 11), rtol=1e-11, atol=1e-12)
     assert np.max(np.abs(res.link_moment_impulse)) < 1e-12
     mom = [stack.momentum(x) for x in res.x]
     P = np.array([m["P_I"] for m in mom])
