@@ -101,10 +101,10 @@ def flexible_stack() -> DockedStack:
 def test_docked_transient_conserves_linear_and_balances_angular_momentum(flexible_stack: DockedStack):
     """A post-capture transient of the flexible stack (chaser arriving at 5 cm/s with a lateral and a
     turning rate, arrays ringing): the total linear momentum is conserved (the link's forces are
-    equal and opposite), to 1e-10 of its size (DOP853 at rtol 1e-11 over 1 s, about two periods of the link's lowest mode); the angular momentum
-    about I's origin changes exactly by the integrated moment (p_1 - p_0) x F_1 of the link's force
-    pair acting at the two port points (the exudyn connector's definition, module docstring), to 1e-9
-    of the largest angular momentum either spacecraft carries."""
+    equal and opposite), to 1e-10 of its size (DOP853 at rtol 1e-11 over 1 s, several periods of the
+    link's modes); the angular momentum about I's origin changes exactly by the integrated moment
+    (p_1 - p_0) x F_1 of the link's force pair acting at the two port points (the exudyn connector's
+    definition, module docstring), to 1e-9 of the largest angular momentum either spacecraft carries."""
     stack = flexible_stack
     x0 = stack.docked_state(relative_velocity_P0=(-0.05, 0.01, 0.005), relative_rate_P0=(0.002, -0.001, 0.003))
     res = stack.simulate(x0, 1.0, np.linspace(0.0, 1.0, 11), rtol=1e-11, atol=1e-12)
