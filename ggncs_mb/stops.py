@@ -21,9 +21,16 @@ planet rotation per checked spacecraft (tens of us); mach_below adds one
 :func:`~ggncs_mb.environment.flight.flight_parameters` call of one sample (about 350 us, its
 docstring's measurement).
 
-Left out: a terrain height map (the terrain is the ellipsoid, or a constant height above it),
-stopping between output instants (the solver is not stopped inside an interval), stops on other
-channels.
+Reference surface (``surface``): the ellipsoid (geodetic height), or about Mars by default the MOLA
+areoid (:mod:`ggncs_mb.environment.areoid`: Mars has no sea level and this project no terrain map;
+the areoid is the zero of Mars's elevations and of Mars-GRAM's heights, and lies between -0.9 and
++2.3 km of the IAU 2009 ellipsoid). The height above the areoid is h - N(lat, lon) and its rate
+dh/dt - dN/dt, with dN/dt = (N(r_F + v_F tau) - N(r_F)) / tau, tau = 1 s, along the ground track
+(N varies over hundreds of km, so the difference errs by under a millimetre per second).
+
+Left out: a terrain height map (the terrain is the reference surface, or a constant height above
+it), stopping between output instants (the solver is not stopped inside an interval), stops on
+other channels.
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ import math
 import erfa
 import numpy as np
 
+from .environment.areoid import areoid_of
 from .environment.flight import flight_parameters, gas_of, relative_velocity_I
 
 TOLERANCE_S = 1e-9
@@ -60,13 +68,20 @@ class StopMonitor:
         self.stops = list(built.scenario.simulation.stop)
         names = [sc.name for sc in built.spacecraft]
         self.checked = [[sc for sc in built.spacecraft if stop.spacecraft in (None, sc.name)] for stop in self.stops]
-        self.previous: dict[str, tuple] = {}  # spacecraft: (t, h, dh/dt, v_ground_I, n_I) at the last instant
+        self.previous: dict[str, tuple] = {}  # spacecraft: (t, h, dh/dt, v_ground_I, n_I, N, dN/dt) last instant
         self.names = names
+        self.areoid = areoid_of(built.planet)
+        # the default surface as stop_schema.stop_surface resolves it: the areoid about Mars
+        self.surfaces = [(stop.surface or ("areoid" if self.areoid is not None else "ellipsoid"))
+                         if stop.when in ("ground_impact", "altitude_below") else None for stop in self.stops]
+        self.on_areoid = [surface == "areoid" for surface in self.surfaces]
 
     def __bool__(self) -> bool:
         return bool(self.stops)
 
-    def _ground(self, t: float, state) -> tuple[float, float, np.ndarray, np.ndarray]:
+    def _ground(self, t: float, state) -> tuple[float, float, np.ndarray, np.ndarray, float, float]:
+        """(h, dh/dt, v_ground_I, n_I, N, dN/dt): geodetic height and its rate, the ground-relative
+        velocity and the ellipsoid normal in I, the areoid's undulation and its rate (0 without one)."""
         planet = self.built.planet
         C_FI = np.asarray(self.built.rotation.C_FI(t), dtype=float).reshape(3, 3)
         r_F = C_FI @ state.r_I
@@ -74,7 +89,13 @@ class StopMonitor:
         n_F = np.array([math.cos(lat) * math.cos(lon), math.cos(lat) * math.sin(lon), math.sin(lat)])
         n_I = C_FI.T @ n_F
         v_ground_I = relative_velocity_I(state.r_I, state.v_I, C_FI, planet.rotation_rate, corotating=True)
-        return float(h), float(n_I @ v_ground_I), v_ground_I, n_I
+        N = N_rate = 0.0
+        if self.areoid is not None and any(self.on_areoid):
+            tau = 1.0
+            lon1, lat1, _ = erfa.gc2gde(planet.equatorial_radius, planet.flattening, r_F + tau * (C_FI @ v_ground_I))
+            N = float(self.areoid.undulation(lat, lon))
+            N_rate = (float(self.areoid.undulation(lat1, lon1)) - N) / tau
+        return float(h), float(n_I @ v_ground_I), v_ground_I, n_I, N, N_rate
 
     def _mach(self, ctx, state) -> float:
         b, planet = self.built, self.built.planet
@@ -133,10 +154,13 @@ class StopMonitor:
                 if mach <= stop.value:
                     return {**record, "spacecraft": sc.name, "time_s": float(t), "value": mach}
                 continue
-            h, hdot, v_I, n_I = ground[sc.name]
+            h, hdot, v_I, n_I, N, N_rate = ground[sc.name]
+            if self.on_areoid[k]:
+                h, hdot = h - N, hdot - N_rate
             if stop.when == "altitude_below":
                 if h <= stop.value_m:
-                    return {**record, "spacecraft": sc.name, "time_s": float(t), "value": h}
+                    return {**record, "spacecraft": sc.name, "time_s": float(t), "value": h,
+                            "surface": self.surfaces[k]}
                 continue
             if h > stop.terrain_height_m:
                 continue
@@ -144,13 +168,16 @@ class StopMonitor:
             if before is None:
                 s, t0, dt, v, n = 1.0, t, 0.0, v_I, n_I
             else:
-                t0, h0, hd0, v0, n0 = before
+                t0, h0, hd0, v0, n0, N0, N_rate0 = before
+                if self.on_areoid[k]:
+                    h0, hd0 = h0 - N0, hd0 - N_rate0
                 dt = t - t0
                 s = hermite_crossing(dt, h0, hd0, h, hdot, stop.terrain_height_m)
                 v, n = v0 + s * (v_I - v0), n0 + s * (n_I - n0)
                 n = n / np.linalg.norm(n)
             vertical = float(n @ v)
             return {**record, "spacecraft": sc.name, "time_s": float(t0 + s * dt), "value": stop.terrain_height_m,
+                    "surface": self.surfaces[k],
                     "impact_velocity_I_m_s": [float(x) for x in v], "impact_speed_m_s": float(np.linalg.norm(v)),
                     "vertical_velocity_m_s": vertical,
                     "horizontal_speed_m_s": float(np.linalg.norm(v - vertical * n))}
@@ -162,11 +189,13 @@ def describe_stop(stop: dict[str, object]) -> str:
     who = f" of {stop['spacecraft']}" if stop.get("spacecraft") else ""
     when = stop["condition"]
     if when == "ground_impact":
-        return (f"ground impact{who} at t = {stop['time_s']:.6g} s (seen at {stop['detected_at_s']:.6g} s): "
+        above = f" (above the {stop['surface']})" if stop.get("surface") == "areoid" else ""
+        return (f"ground impact{who}{above} at t = {stop['time_s']:.6g} s (seen at {stop['detected_at_s']:.6g} s): "
                 f"{stop['impact_speed_m_s']:.4g} m/s relative to the ground, vertical "
                 f"{stop['vertical_velocity_m_s']:.4g} m/s, horizontal {stop['horizontal_speed_m_s']:.4g} m/s")
     if when == "altitude_below":
-        return f"altitude{who} {stop['value']:.6g} m at t = {stop['time_s']:.6g} s"
+        above = " above the areoid" if stop.get("surface") == "areoid" else ""
+        return f"altitude{who} {stop['value']:.6g} m{above} at t = {stop['time_s']:.6g} s"
     if when == "mach_below":
         return f"Mach{who} {stop['value']:.4g} at t = {stop['time_s']:.6g} s"
     event = f"mode {stop['mode']!r}" if stop.get("event") == "mode" else f"{stop['event']}"

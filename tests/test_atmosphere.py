@@ -68,7 +68,11 @@ def test_mars_exponential_atmosphere_has_mars_gravity_and_gas():
     atm = make_atmosphere(scenario)
     state = atm.state(np.array([0.0, 20e3]))
     np.testing.assert_allclose(state.temperature, 210.0, rtol=0.03)
-    np.testing.assert_allclose(float(atm.state(0.0).density), 0.020, rtol=1e-12)
+    # its heights are above the MOLA areoid about Mars (height_reference's default): 0.020 on the areoid
+    from ggncs_mb.environment.areoid import mola_areoid
+
+    on_areoid = float(mola_areoid().undulation(0.3, 1.2))
+    np.testing.assert_allclose(float(atm.state(on_areoid, 0.3, 1.2).density), 0.020, rtol=1e-12)
     assert float(speed_of_sound(210.0, *MARS_CO2)) == pytest.approx(228.0, rel=0.01)
     # the Mach number of 3.5 km/s at the surface: 3500 / sqrt(gamma R 214.7 K) = 15.2, not 9.4
     assert 3500.0 / float(state.speed_of_sound[0]) == pytest.approx(3500.0 / 230.1, rel=0.01)

@@ -79,12 +79,16 @@ def test_a_mars_orbit_with_its_own_field_atmosphere_and_sun():
         simulation={"duration_s": 3600.0, "output_step_s": 60.0})
     built, rec = run(scenario)
     assert built.ephemeris.central_body == "mars"
-    # the density is the Mars-GRAM column's at the simulated altitude (log-linear between rows)
+    # the density is the Mars-GRAM column's at the simulated height above the MOLA areoid (its
+    # HgtMOLA), log-linear between rows; that height is the geodetic one less the areoid's undulation
+    from ggncs_mb.environment.areoid import mola_areoid
     from ggncs_mb.environment.atmosphere import shipped_table
 
     table = shipped_table("mars_gram_nominal")
     alt = rec["sat/altitude"][:, 0]
-    np.testing.assert_allclose(rec["sat/density"][:, 0], table.state(alt).density, rtol=1e-12)
+    above_areoid = alt - mola_areoid().undulation(rec["sat/latitude"][:, 0], rec["sat/longitude"][:, 0])
+    np.testing.assert_allclose(rec["sat/altitude_areoid"][:, 0], above_areoid, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(rec["sat/density"][:, 0], table.state(above_areoid).density, rtol=1e-12)
     assert alt.min() > 120e3 and alt.max() < 180e3
     # the Sun is 1.38-1.67 AU from Mars
     d = np.linalg.norm(built.ephemeris.position_I("sun", 0.0)) / 1.495978707e11

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ..environment.areoid import areoid_of
 from ..environment.flight import flight_parameters, gas_of
 from ..environment.perturbations import BodyState, EnvironmentContext
 from ..environment.probe import EnvironmentProbe
@@ -20,6 +21,8 @@ FloatArray = NDArray[np.float64]
 # name, width, unit, frame, description
 CHANNELS = {
     "altitude": (1, "m", "", "geodetic altitude above the reference ellipsoid"),
+    "altitude_areoid": (1, "m", "", "height above the MOLA areoid (Mars only; the zero of Mars-GRAM's HgtMOLA): "
+                                    "altitude - N(latitude, longitude)"),
     "latitude": (1, "rad", "", "geodetic latitude"),
     "longitude": (1, "rad", "", "east longitude"),
     "density": (1, "kg/m^3", "", "atmospheric density"),
@@ -74,9 +77,11 @@ class GeodeticOutputs:
     def __init__(self, rotation, planet):
         self.rotation = rotation
         self.planet = planet
+        self.areoid = areoid_of(planet)  # about Mars, also the height above the areoid
 
     def channels(self) -> list[ChannelSpec]:
-        return [ChannelSpec(name, *CHANNELS[name]) for name in self.NAMES]
+        names = self.NAMES + (("altitude_areoid",) if self.areoid is not None else ())
+        return [ChannelSpec(name, *CHANNELS[name]) for name in names]
 
     def capture(self, mbs, state: BodyState) -> tuple[float, FloatArray]:
         return mbs.systemData.GetTime(), state.r_I
@@ -86,8 +91,17 @@ class GeodeticOutputs:
         r_I = np.array([c[1] for c in captures])
         r_F = np.einsum("kij,kj->ki", self.rotation.C_FI(t).reshape(-1, 3, 3), r_I)
         geo = cartesian_to_geodetic(r_F, self.planet.equatorial_radius, self.planet.flattening)
-        return {"altitude": geo.height[:, None], "latitude": geo.latitude[:, None],
-                "longitude": geo.longitude[:, None]}
+        out = {"altitude": geo.height[:, None], "latitude": geo.latitude[:, None],
+               "longitude": geo.longitude[:, None]}
+        return _with_areoid_height(out, self.areoid)
+
+
+def _with_areoid_height(out: dict[str, FloatArray], areoid) -> dict[str, FloatArray]:
+    """``out`` with the ``altitude_areoid`` channel added from its altitude, latitude and longitude
+    (when the central body has an areoid)."""
+    if areoid is not None:
+        out["altitude_areoid"] = areoid.height(out["altitude"], out["latitude"], out["longitude"])
+    return out
 
 
 
@@ -107,6 +121,7 @@ class FlightOutputs:
         self.rotation, self.planet, self.atmosphere, self.corotating = rotation, planet, atmosphere, corotating
         self.epoch, self.sc = epoch, sc
         self.reference_length, self.nose_radius = reference_length, nose_radius
+        self.areoid = areoid_of(planet)
 
     @classmethod
     def of(cls, built, sc) -> FlightOutputs:
@@ -117,7 +132,8 @@ class FlightOutputs:
                    body.reference_length_m, body.nose_radius_m)
 
     def channels(self) -> list[ChannelSpec]:
-        return [ChannelSpec(name, *CHANNELS[name]) for name in FLIGHT_CHANNELS]
+        names = list(FLIGHT_CHANNELS) + (["altitude_areoid"] if self.areoid is not None else [])
+        return [ChannelSpec(name, *CHANNELS[name]) for name in names]
 
     def capture(self, mbs, state: BodyState) -> tuple:
         force_B = state.C_IB.T @ non_gravitational_force_I(self.sc)
@@ -141,7 +157,7 @@ class FlightOutputs:
         for name, attribute in FLIGHT_CHANNELS.items():
             values = np.asarray(getattr(flight, attribute), dtype=float)
             out[name] = values if values.ndim == 2 else values[:, None]
-        return out
+        return _with_areoid_height(out, self.areoid)
 
 
 class HeatLoadOutputs:

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..bodies.surfaces import Facets
 from ..environment.aero_load import AerodynamicLoad
+from ..environment.areoid import AreoidHeightAtmosphere, areoid_of
 from ..environment.atmosphere import (
     EARTH_AIR,
     MARS_CO2,
@@ -131,7 +132,26 @@ def make_ephemeris_for(scenario: Scenario, epoch: Epoch):
     return make_ephemeris(ephemeris_model(scenario), epoch, planet.ephemeris_name)
 
 
+def atmosphere_height_reference(scenario: Scenario) -> str:
+    """'areoid' or 'ellipsoid': the surface the scenario's atmosphere model takes its altitudes above
+    (``environment.atmosphere.height_reference``; by default the areoid about the library's Mars)."""
+    chosen = scenario.environment.atmosphere.height_reference
+    if chosen is not None:
+        return chosen
+    return "areoid" if areoid_of(make_planet(scenario)) is not None else "ellipsoid"
+
+
 def make_atmosphere(scenario: Scenario, base_dir: Path | None = None) -> Atmosphere | None:
+    """The scenario's atmosphere, asked at geodetic altitudes; a model whose heights are above the
+    areoid (Mars-GRAM's HgtMOLA, and about Mars by default every model: ``height_reference``) is
+    wrapped so that it receives h - N(lat, lon) (:class:`ggncs_mb.environment.areoid.AreoidHeightAtmosphere`)."""
+    atmosphere = _atmosphere_model(scenario, base_dir)
+    if atmosphere is None or atmosphere_height_reference(scenario) != "areoid":
+        return atmosphere
+    return AreoidHeightAtmosphere(atmosphere, areoid_of(make_planet(scenario)))
+
+
+def _atmosphere_model(scenario: Scenario, base_dir: Path | None = None) -> Atmosphere | None:
     settings = scenario.environment.atmosphere
     planet = make_planet(scenario)
     gas = MARS_CO2 if planet.name == "mars" else EARTH_AIR

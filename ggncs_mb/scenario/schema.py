@@ -163,6 +163,10 @@ class AtmosphereSection(Section):
     table_file: str | None = Field(None, description="tabulated: own column file instead")
     table_columns: Annotated[list[str], Field(min_length=3, max_length=3)] | None = Field(
         None, description="altitude [km], density [kg/m^3], temperature [K] column names of table_file")
+    height_reference: Literal["ellipsoid", "areoid"] | None = Field(
+        None, description="the surface the model's altitudes are heights above: 'ellipsoid' (the body's "
+        "reference ellipsoid, geodetic height) or 'areoid' (Mars only: the MOLA areoid, the zero of "
+        "Mars-GRAM's HgtMOLA); default 'areoid' about Mars, 'ellipsoid' elsewhere")
     corotating: bool = True
     density_scale: float = Field(1.0, gt=0.0)
     update_interval_s: float = Field(10.0, gt=0.0)
@@ -1189,6 +1193,9 @@ def _environment_problems(scenario: Scenario) -> list[str]:
     if env.gravity.model == "none" and orbit_plots and not every_plot:
         problems.append(f"outputs.plots: {', '.join(orbit_plots)} describe an orbit, and the central gravity is "
                         "'none'")
+    if env.atmosphere.height_reference == "areoid" and scenario.central_body.name != "mars":
+        problems.append(f"environment.atmosphere.height_reference: 'areoid' is the Mars (MOLA) areoid; the central "
+                        f"body is {planet.name!r}, use 'ellipsoid'")
     if planet.name in env.third_body.bodies:
         problems.append(f"environment.third_body.bodies: {planet.name} is the central body")
     if env.gravity.model == "zonal" and env.gravity.degree > max(planet.max_zonal_degree, 1):
