@@ -100,6 +100,7 @@ def describe(scenario) -> str:
     from .builds.choice import choose_build
     from .frames.kepler import cartesian_to_kepler, orbital_period
     from .scenario.instantiate import make_gravity, make_planet
+    from .scenario.stop_schema import stop_surface
 
     planet = make_planet(scenario)
     gravity = make_gravity(scenario)
@@ -121,9 +122,10 @@ def describe(scenario) -> str:
     ]
     for stop in sim.stop:  # checked at every output instant (ggncs_mb.stops)
         if stop.when == "ground_impact":
-            what = f"terrain {stop.terrain_height_m:g} m above the ellipsoid"
+            what = f"terrain {stop.terrain_height_m:g} m above the {stop_surface(stop, planet)}"
         elif stop.when == "altitude_below":
-            what = f"altitude {stop.value_m:g} m"
+            what = f"altitude {stop.value_m:g} m" + (" above the areoid" if stop_surface(stop, planet) == "areoid"
+                                                     else "")
         elif stop.when == "mach_below":
             what = f"Mach {stop.value:g}"
         else:
@@ -266,8 +268,10 @@ def environment_lines(scenario) -> list[str]:
     a = env.atmosphere
     if a.model != "none":
         extra = f" F10.7 {a.f107_sfu:g}/{a.f107a_sfu:g} sfu, Ap {a.ap}" if a.model == "nrlmsis" else ""
+        from .scenario.instantiate import atmosphere_height_reference
+
         lines.append(f"  atmosphere    {a.model}{extra}, {'co-rotating' if a.corotating else 'at rest'}, "
-                     f"held {a.update_interval_s:g} s")
+                     f"heights above the {atmosphere_height_reference(scenario)}, held {a.update_interval_s:g} s")
     m = env.magnetic_field
     if m.model != "none":
         lines.append(f"  magnetic      {m.model}" + (f" to degree {m.degree}" if m.model == "igrf" else "")
