@@ -10,7 +10,11 @@ UTC instant (numpy datetime64), returning density (kg/m^3), temperature (K) and 
 - :class:`NRLMSIS`: NRLMSIS 2.0/2.1 through ``pymsis`` with F10.7, its 81-day mean and Ap given
   (so nothing is read from a space-weather file or downloaded).
 - :class:`TabulatedAtmosphere`: a column read from a file (the Mars-GRAM and Earth-GRAM nominal
-  columns are shipped), log-linear in density, linear in temperature.
+  columns are shipped), log-linear in density, linear in temperature. Its altitudes are whatever the
+  file's column is: Mars-GRAM's ``HgtMOLA`` is the height above the MOLA areoid (one column, at
+  18.44 N 77.45 E, Ls 5.5 deg, 07:15 local solar time, read as if everywhere), which a Mars scenario
+  gives it through :class:`ggncs_mb.environment.areoid.AreoidHeightAtmosphere`; Earth-GRAM's
+  ``Hgtkm`` is taken as the geodetic height.
 - US Standard Atmosphere 1976: ``us76.py``.
 
 The co-rotating atmosphere's wind in I is omega x r_I (:func:`corotating_wind_I`).

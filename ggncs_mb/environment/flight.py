@@ -47,8 +47,10 @@ elsewhere, Mars's 2.6 % N2 and 1.9 % Ar ignored in the transport properties; abo
 Earth's mean molecular mass falls, Kn >> 1 either way); radiative heating; rarefaction corrections
 to the heat flux; the rates of the angles (omega_B is not an input: no alpha-dot or wind-axis
 rates). The altitude is geodetic above the reference ellipsoid (for Mars the IAU 2009 one), not above
-an areoid or the terrain: the Mars-GRAM column's MOLA-areoid heights are taken as ellipsoidal ones by
-the tabulated atmosphere (the conversion is the issue's item 7).
+the terrain; an atmosphere whose heights are above another surface converts them itself (about Mars,
+the scenario's atmosphere is wrapped to take the height above the MOLA areoid,
+:class:`ggncs_mb.environment.areoid.AreoidHeightAtmosphere`), and the output channel
+``altitude_areoid`` gives that height (:mod:`ggncs_mb.outputs.environment`).
 """
 
 from __future__ import annotations

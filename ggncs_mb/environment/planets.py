@@ -125,7 +125,12 @@ MARS = Planet(
     },
     pole_ra=317.68143 * DEG, pole_dec=52.88650 * DEG, pole_ra_rate=-0.1061 * DEG, pole_dec_rate=-0.0609 * DEG,
     prime_meridian_at_j2000=176.630 * DEG,
-    # NASA Mars fact sheet: surface density about 0.020 kg/m^3, scale height 11.1 km.
+    # NASA Mars fact sheet: surface density about 0.020 kg/m^3, scale height 11.1 km (the sheet's
+    # surface pressure, 6.36 mb, is "at mean radius"; its wording could not be checked offline here).
+    # h0 = 0 is taken at the MOLA areoid, the datum of Mars's elevations and of the Mars-GRAM column
+    # (a Mars scenario's atmospheres take heights above it: environment/areoid.py); the model lies
+    # within the fact sheet's own seasonal and diurnal spread of that column over 0-40 km
+    # (tests/test_mars.py).
     exponential_atmosphere=ExponentialAtmosphereConstants(0.020, 0.0, 11100.0),
     default_atmosphere="mars_gram_nominal",
     gravity_field_file="GGM2B_60.txt",
