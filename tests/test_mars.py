@@ -87,6 +87,49 @@ def test_flattening_of_the_equipotential_is_clairauts():
     assert 4e-3 < f < 6e-3  # Mars's dynamical flattening, 1/191: about 1/170 for the IAU shape ellipsoid
 
 
+# Ardalan, Karimi & Grafarend, Earth Moon Planets 106, 1-13 (2010), as the lead quoted them: the
+# best-fitting areoid potential (GGM2BC80, i.e. GMM-2B, and the shape model GTM090AA) and the
+# Somigliana-Pizzetti level ellipsoid of {W0, GM, omega, J2}.
+ARDALAN_W0, ARDALAN_W0_SIGMA = 12654875.0, 69.0  # m^2/s^2
+ARDALAN_A, ARDALAN_B, ARDALAN_AB_SIGMA = 3395428.0, 3377678.0, 19.0  # m
+
+
+def level_ellipsoid_j4(a: float, b: float, j2_a: float) -> float:
+    """J4 (referred to a) of the level ellipsoid with semi-axes a, b and J2 (referred to a):
+    J_2n = (-1)^(n+1) 3 e^2n / ((2n+1)(2n+3)) (1 - n + 5 n J2 / e^2) (Heiskanen & Moritz 1967, 2-92)."""
+    e2 = 1.0 - (b / a) ** 2
+    return -3.0 * e2**2 / 35.0 * (1.0 - 2.0 + 10.0 * j2_a / e2)
+
+
+def test_solver_reproduces_a_published_level_ellipsoid():
+    """Ardalan et al. 2010's level ellipsoid for Mars: the surface W = W0 of a field with GMM-2B's J2
+    and the level ellipsoid's own J4 (level_ellipsoid_j4, -8.2e-6; J6 and above of a level ellipsoid
+    are ~1e-8, under 0.1 m here) with Mars's rotation has the semi-axes a = 3395428 m and b = 3377678
+    m (+- 19 m, their uncertainty; 1 m added for the J6 left out). Then the full GMM-2B field to
+    degree 50 at their W0: its mean equatorial radius against their a, within their 19 m, their
+    W0's 69 m^2/s^2 over g (19 m), and the equatorial height of the difference between GMM-2B's J4
+    and the level one, a |dJ4| P4(0) (9 m); this W0 is the least-squares fit to the topography, not
+    the 3396.000 km condition, whence the shipped areoid's W0 is 2070 m^2/s^2 lower (572 m out)."""
+    j2_a = J2 * (R_REF / ARDALAN_A) ** 2
+    j4_a = level_ellipsoid_j4(ARDALAN_A, ARDALAN_B, j2_a)
+    C, S = np.zeros((5, 5)), np.zeros((5, 5))
+    C[0, 0], C[2, 0] = 1.0, MARS.normalized_zonal_c[2]
+    C[4, 0] = -j4_a * (ARDALAN_A / R_REF) ** 4 / 3.0  # J4 referred to R_REF, normalised by sqrt(9)
+    field = SphericalHarmonicGravity(GM, R_REF, C, S, 4, 0)
+    h = equipotential_height(field, OMEGA, ARDALAN_W0, np.array([0.0, np.pi / 2]), np.zeros(2), A, F)
+    assert A + h[0] == pytest.approx(ARDALAN_A, abs=ARDALAN_AB_SIGMA + 1.0)
+    assert A * (1.0 - F) + h[1] == pytest.approx(ARDALAN_B, abs=ARDALAN_AB_SIGMA + 1.0)
+
+    coefficients = read_gravity_file(files("ggncs_mb.data").joinpath("GGM2B_60.txt"))
+    gmm2b = SphericalHarmonicGravity.from_coefficients(coefficients, 50)
+    lon = np.radians(np.arange(360.0))
+    mean_radius = A + float(np.mean(equipotential_height(gmm2b, OMEGA, ARDALAN_W0, np.zeros(360), lon, A, F)))
+    g_equator = GM / ARDALAN_A**2 - OMEGA**2 * ARDALAN_A
+    j4_gmm2b = -3.0 * MARS.normalized_zonal_c[4] * (R_REF / ARDALAN_A) ** 4
+    tolerance = ARDALAN_AB_SIGMA + ARDALAN_W0_SIGMA / g_equator + ARDALAN_A * abs(j4_gmm2b - j4_a) * 3.0 / 8.0
+    assert mean_radius == pytest.approx(ARDALAN_A, abs=tolerance)
+
+
 def test_shipped_areoid_grid_against_a_direct_solve():
     """The shipped grid (tools/make_mars_areoid.py) interpolated at 200 random points against the
     solver on GMM-2B to degree 50 with the file's W0: within the bilinear interpolation bound

@@ -2,11 +2,15 @@
 
 The areoid is the equipotential surface of gravity plus rotation, W(r_F) = U(r_F) + omega^2 (x^2 + y^2) / 2
 = W0 (U the gravitational potential in the positive convention, J/kg; r_F = (x, y, z) planet-fixed, m;
-omega the rotation rate, rad/s), whose mean radius along the equator is 3396.000 km: the zero level of
-the Mars Orbiter Laser Altimeter's heights and of Mars-GRAM's ``HgtMOLA`` (Smith et al. 2001, "Mars
-Orbiter Laser Altimeter: Experiment summary after the first year of global mapping of Mars", JGR
-106(E10), 23689; the 3396.000 km value as the issue quotes it: the paper is not available offline
-here, so its wording and the degree of the field it used are not checked).
+omega the rotation rate, rad/s), the zero of the Mars Orbiter Laser Altimeter's elevations and of
+Mars-GRAM's ``HgtMOLA``. Its definition (NASA GSFC, "Mars Geodetic Parameters from MOLA", after
+Smith et al. 1999, Science 284, 1495): "Zero elevation is defined as the gravitational equipotential
+surface whose average value at the equator is equal to the mean equatorial radius as determined by
+MOLA". That radius is 3396.200 +- 0.160 km on the GSFC page and 3396.000 km in the PDS MOLA MEGDR
+products; this project takes 3396.000 km (:data:`MOLA_MEAN_EQUATORIAL_RADIUS_M`), the MEGDR's. The
+MOLA DEM heights are "elevations above the areoid as determined from a Martian gravity field solution
+GMM-2B (Lemoine et al., 2001), truncated to degree and order 50" (USGS MOLA DEM description). (These
+quotations were looked up by the project's lead; the papers are not available offline here.)
 
 Here the areoid is computed from the GMM-2B field shipped with the project (``data/GGM2B_60.txt``,
 Lemoine et al. 2001) to degree and order :data:`AREOID_DEGREE` = 50 with the IAU 2009 rotation rate
@@ -14,8 +18,9 @@ of Mars (350.89198226 deg/day; the coefficient file's header says 7.4e-5 rad/s, 
 used), and tabulated as the undulation N(lat, lon): the height of the areoid above the IAU 2009
 reference ellipsoid (3396.19 km, 3376.20 km) along the ellipsoid normal at geodetic latitude lat and
 east longitude lon. A height above the areoid is then h_areoid = h_geodetic - N(lat, lon), to first
-order in the deflection of the vertical (the areoid normal and the ellipsoid normal differ by under
-~1e-3 rad on Mars, which changes the height by under (1e-3)^2 h / 2: below a metre under 1000 km).
+order in the deflection of the vertical (the areoid normal and the ellipsoid normal differ by up to
+4.5e-3 rad on Mars, the undulation's steepest slope on the grid, which changes a height h by at most
+theta^2 h / 2: 1 m at 100 km, 10 m at 1000 km).
 
 Solving: :func:`equipotential_height` finds, for each geodetic (lat, lon), the height h along the
 ellipsoid normal n where W = W0, by Newton's iteration h <- h - (W - W0) / (grad W . n) from h = 0
@@ -26,9 +31,15 @@ gravity until the mean is met to 1e-6 m. ``tools/make_mars_areoid.py`` does this
 and writes ``data/mola_areoid_gmm2b_50.npz`` (float32 undulations, metres); :class:`Areoid`
 interpolates it bilinearly (in geodetic latitude and longitude, periodic in longitude).
 
-Left out: the areoid's terms above degree 50 (GMM-2B's are noise-dominated there; their amplitude is
-tens of metres), the gravity of Phobos and Deimos and the tides, the difference between the
-areoid normal and the ellipsoid normal (above), a terrain height map (the areoid is the reference
+Checks (tests/test_mars.py): the solver against the closed-form radii of a J2 + rotation
+equipotential, Clairaut's flattening, and the Somigliana-Pizzetti level ellipsoid of Ardalan, Karimi
+& Grafarend 2010 (Earth Moon Planets 106, 1: W0 = 12654875 m^2/s^2, a = 3395428 m, b = 3377678 m, +- 19
+m): reproduced to a few metres. The shipped W0 is 2070 m^2/s^2 below theirs (their W0 is the
+least-squares fit to the topography, not the 3396.000 km condition): 572 m further out.
+
+Left out: the areoid's terms above degree 50 (the MOLA areoid's truncation too), the gravity of
+Phobos and Deimos and the tides, the difference between the areoid normal and the ellipsoid normal
+(above), a terrain height map (the areoid is the reference
 surface, not the ground: Mars's terrain lies between about -8 and +22 km of it).
 """
 
