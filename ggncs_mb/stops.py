@@ -26,7 +26,11 @@ areoid (:mod:`ggncs_mb.environment.areoid`: Mars has no sea level and this proje
 the areoid is the zero of Mars's elevations and of Mars-GRAM's heights, and lies between -0.9 and
 +2.3 km of the IAU 2009 ellipsoid). The height above the areoid is h - N(lat, lon) and its rate
 dh/dt - dN/dt, with dN/dt = (N(r_F + v_F tau) - N(r_F)) / tau, tau = 1 s, along the ground track
-(N varies over hundreds of km, so the difference errs by under a millimetre per second).
+(the forward difference errs by |d^2N/dt^2| tau / 2 with d^2N/dt^2 ~ v^2 N'', N'' up to 3e-8 /m
+on the grid: 0.2 mm/s at a 100 m/s ground speed, 0.4 m/s at 5 km/s; it shapes only the cubic
+between the two instants, whose end values are exact); this adds
+one geodetic conversion and two interpolations per checked spacecraft and output instant (about
+0.1 ms), only when a stop is on the areoid.
 
 Left out: a terrain height map (the terrain is the reference surface, or a constant height above
 it), stopping between output instants (the solver is not stopped inside an interval), stops on
