@@ -292,6 +292,39 @@ def test_ground_impact_on_mars_is_on_the_areoid(tmp_path):
     assert times[None] == times["areoid"] and times["ellipsoid"] - times["areoid"] > 3.0
 
 
+def test_ground_impact_on_the_areoid_under_a_turning_ground(tmp_path):
+    """A body at rest in I 30 km above Mars's equator (in its equatorial plane at the epoch) falls
+    radially while the ground turns under it at 240 m/s, so the areoid's N under it changes during
+    the fall (its rate enters the crossing). On the equator the ellipsoid normal is radial and the
+    latitude stays 0: the impact is where r(t) - a = N(0, lon0 - omega t), solved here by Brent's
+    method with the closed-form radial fall t(r) and the areoid's own interpolation (the reference
+    is the grid's surface, not the run's arithmetic). To 1e-6 relative, as the polar case."""
+    from ggncs_mb.results import Results
+    from ggncs_mb.runner import run_to_results
+    from ggncs_mb.scenario.instantiate import make_planet_rotation
+
+    areoid = mola_areoid()
+    x_F_in_I = make_planet_rotation(make_scenario(central_body={"name": "mars"})).C_FI(0.0)[0]
+    lon0 = 0.0  # the start is over the prime meridian
+    r0 = A + 30e3
+    scenario = make_scenario(
+        central_body={"name": "mars"},
+        spacecraft=[{"name": "sat", "vehicle": "bus",
+                     "orbit": {"type": "cartesian", "position_km": list(r0 * x_F_in_I / 1e3),
+                               "velocity_km_s": [0.0, 0.0, 0.0]}}],
+        simulation={"duration_s": 400.0, "output_step_s": 5.0, "stop": [{"when": "ground_impact"}]})
+    stop = Results.load(run_to_results(scenario, tmp_path).results_path).stop
+
+    def fall_time(r: float) -> float:
+        x = r / r0
+        return math.sqrt(r0**3 / (2.0 * GM)) * (math.sqrt(x * (1.0 - x)) + math.acos(math.sqrt(x)))
+
+    r_impact = brentq(lambda r: r - A - float(areoid.undulation(0.0, lon0 - OMEGA * fall_time(r))),
+                      A - 5e3, A + 5e3, xtol=1e-6)
+    assert stop["surface"] == "areoid"
+    assert stop["time_s"] == pytest.approx(fall_time(r_impact), rel=1e-6)
+
+
 def test_a_mars_run_uses_mars_frames():
     """A Mars-centred run: the inertial frame has the ICRF axes at Mars (the Sun's position from the
     run's ephemeris is DE421's Sun - Mars barycentre, read here with jplephem directly; DE421 puts
