@@ -36,6 +36,7 @@ from .scenario.instantiate import (
     make_atmosphere,
     make_ephemeris_for,
     make_epoch,
+    make_force_blocks,
     make_gravity,
     make_magnetic_field,
     make_perturbations,
@@ -145,6 +146,7 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
         loads = make_perturbations(scenario, vehicle.body, base_dir, shared, vehicle.aerodynamics, vehicle.parachutes)
         loads += [StepTorque(np.asarray(load.torque_G_N_m, dtype=float), load.start_s, load.end_s)
                   for load in instance.loads if load.type == "step_torque"]
+        loads += make_force_blocks(scenario, instance, vehicle, hub_com_G)
         choice = choose_build(vehicle)
         spacecraft_build = build_class(choice.kind).add(ctx, instance, vehicle, hub_mass, hub_inertia, hub_com_G,
                                                         r_I, v_I, quat_to_matrix(q_IB), omega_B)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import signal
 import sys
@@ -42,14 +43,16 @@ from numpy.typing import NDArray
 from tqdm import tqdm
 
 from .assembly import BuiltSpacecraft, BuiltSystem
+from .environment.engine import EngineLoad
 from .environment.perturbations import BodyState, EnvironmentContext
+from .environment.user_load import UserLoad, UserLoadError
 from .outputs.avionics import avionics_channels, avionics_sample, make_truth
 from .outputs.channels import BatchedGroup, ChannelSpec
 from .outputs.environment import FlightOutputs, GeodeticOutputs, environment_channels
 from .outputs.state import STATE_CHANNELS, held_load_channels, state_sample
 from .results import MemoryRecorder, ResultsWriter
 from .scenario.schema import SimulationSection
-from .stops import StopMonitor
+from .stops import StopMonitor, event_time
 
 OUTPUT_BATCH = 256  # output samples derived at once (and the most an interrupted run holds unwritten)
 
@@ -165,6 +168,16 @@ def linear_solver(sim: SimulationSection, coordinates: int, spacecraft: int,
     return default
 
 
+def _one_instant_flight(mbs: exu.MainSystem, group: FlightOutputs):
+    """The flight parameters of a body state now, as FlightOutputs derives them (its channels by name;
+    one-wide ones as floats)."""
+    def flight(state: BodyState) -> dict[str, object]:
+        derived = group.derive([group.capture(mbs, state)])
+        return {name: float(value[0, 0]) if value.shape[1] == 1 else value[0].copy() for name, value in derived.items()}
+
+    return flight
+
+
 class _InterruptFlag:
     def __init__(self) -> None:
         self.raised = False
@@ -235,6 +248,30 @@ class Simulation:
             + [control.update_times(self.sim.duration_s) for control in self.controls]
             + [sc.avionics.update_times(self.sim.duration_s) for sc in self.avionics])
         self.stops = StopMonitor(built)
+        self._bind_force_blocks()
+
+    def _bind_force_blocks(self) -> None:
+        """Give the engines the run's events (:func:`ggncs_mb.stops.event_time`, their spacecraft's) and
+        the user loads the flight parameters of a state (the FlightOutputs computation of one instant;
+        None without an atmosphere)."""
+        built = self.built
+        for sc in built.spacecraft:
+            flight = None
+            if built.probe is not None and built.probe.atmosphere is not None:
+                flight = _one_instant_flight(self.built.mbs, FlightOutputs.of(built, sc))
+            for load in sc.held_loads:
+                if isinstance(load.perturbation, EngineLoad):
+                    load.perturbation.event_time = functools.partial(event_time, built, spacecraft=sc.name)
+                elif isinstance(load.perturbation, UserLoad):
+                    load.perturbation.flight = flight
+
+    def _set_propellant(self, sc: BuiltSpacecraft) -> None:
+        """The propellant left in the thrusters' tank (those that track it) and in each engine's."""
+        thrusters = sum(t.propellant_mass for t in sc.avionics.thrusters if math.isfinite(t.propellant_mass)) \
+            if sc.avionics is not None else 0.0
+        engines = [m for load in sc.held_loads if isinstance(load.perturbation, EngineLoad)
+                   for m in load.perturbation.propellant_kg()]
+        sc.build.set_propellant(self.built.mbs, thrusters, engines)
 
     def channels(self) -> dict[str, list[ChannelSpec]]:
         """State, environment and held-load channels of every spacecraft."""
@@ -275,11 +312,23 @@ class Simulation:
                 state = self.body_state(sc)
                 states[sc.name] = dataclasses.replace(state, inertia_B=sc.build.gradient_inertia_B(self.built.mbs,
                                                                                                     state))
-            force_I, torque_B = load.perturbation.evaluate(ctx, states[sc.name])
+            try:
+                force_I, torque_B = load.perturbation.evaluate(ctx, states[sc.name])
+            except UserLoadError:
+                raise
+            except Exception as exc:
+                if not getattr(load.perturbation, "user_code", False):
+                    raise
+                where = traceback.extract_tb(exc.__traceback__)[-1]
+                raise SimulationError(f"at t = {t:.6g} s the user load {load.perturbation.field} of {sc.name} "
+                                      f"failed: {type(exc).__name__}: {exc} ({where.filename}, line {where.lineno})"
+                                      ) from None
             load.set(self.built.mbs, force_I, torque_B)
         for sc in self.built.spacecraft:
             if sc.name in states:
                 sc.build.loads_changed(self.built.mbs, sc.loads())
+                if sc.build.mass_changes and any(isinstance(load.perturbation, EngineLoad) for load in sc.held_loads):
+                    self._set_propellant(sc)
 
     def update_avionics(self, t: float, due: NDArray[np.bool_], ctx: EnvironmentContext) -> None:
         """Run each due spacecraft's sensors, GNC and actuators on its true state; set what the
@@ -300,7 +349,7 @@ class Simulation:
             sc.build.loads_changed(mbs, sc.loads())
             sc.build.set_wheel_torques(mbs, t, applied.wheel_torques)
             if sc.build.mass_changes:
-                sc.build.set_propellant(mbs, sum(thrusters.propellant_mass for thrusters in sc.avionics.thrusters))
+                self._set_propellant(sc)
 
     def update_controls(self, t: float, due: NDArray[np.bool_]) -> None:
         for control, is_due in zip(self.controls, due, strict=True):
@@ -375,8 +424,8 @@ class Simulation:
         times, is_output, due = self.times, self.is_output, self.due
         if any(sc.build.needs_accelerations for sc in self.built.spacecraft):
             settings.timeIntegration.explicit.computeEndOfStepAccelerations = True  # the grids' accelerations
-        if any(sc.build.mass_changes for sc in self.avionics):
-            settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as the thrusters burn
+        if any(sc.build.mass_changes for sc in self.built.spacecraft):
+            settings.timeIntegration.reuseConstantMassMatrix = False  # the mass changes as thrusters and engines burn
         pending: list[tuple[float, dict, list[tuple]]] = []
         n_held, n_controls = len(self.held), len(self.controls)
         controls = slice(n_held, n_held + n_controls)

@@ -13,8 +13,8 @@ ground-relative velocity there is interpolated linearly between the two instants
 |d^2v/dt^2| dt^2 / 8: 0.46 m/s for a fall from 500 km onto the Earth at a 20 s output step),
 split into its vertical part (along the normal, up positive) and its horizontal magnitude.
 altitude_below and mach_below report the instant they were seen and the value there; after_event
-fires at the first output instant at least delay_s after the event (a docking link's event, or a
-GNC switching into a mode).
+fires at the first output instant at least delay_s after the event (a docking link's event, a
+parachute's or an engine's, or a GNC switching into a mode).
 
 Cost (Python at each output instant, only when the scenario has stops): one geodetic conversion and
 planet rotation per checked spacecraft (tens of us); mach_below adds one
@@ -49,6 +49,31 @@ def hermite_crossing(dt: float, h0: float, hd0: float, h1: float, hd1: float, le
     if real:
         return float(min(max(real[0], 0.0), 1.0))
     return float(min(max((h0 - level) / (h0 - h1), 0.0), 1.0)) if h0 != h1 else 1.0
+
+
+def event_time(built, kind: str, spacecraft: str | None, qualifier: dict[str, str]) -> float | None:
+    """The first time (s) of an event of the run so far, or None: a GNC switching into a ``mode``
+    (``spacecraft``'s GNC), a held load's event (a parachute's or an engine's, ``parachute_*`` or
+    ``engine_*``, of ``spacecraft``, or of any when None), or a docking link's event. ``qualifier``
+    narrows it: ``{'mode': ...}``, ``{'parachute': ...}``, ``{'engine': ...}``, ``{'link': ...}``.
+    One place for the stops and the engines' ignitions."""
+    times = []
+    if kind == "mode":
+        sc = next(s for s in built.spacecraft if s.name == spacecraft)
+        mission = getattr(getattr(sc.avionics, "gnc", None), "mission", None)
+        times = [t for t, _, to in (mission.log if mission is not None else []) if to == qualifier.get("mode")]
+    elif kind.startswith(("parachute_", "engine_")):
+        owner = kind.split("_")[0]
+        for sc in built.spacecraft:
+            if spacecraft not in (None, sc.name):
+                continue
+            times += [e["time_s"] for load in sc.held_loads for e in getattr(load.perturbation, "events", [])
+                      if e["kind"] == kind and qualifier.get(owner) in (None, e.get(owner))]
+    else:
+        for built_link in built.links:
+            times += [e["time_s"] for e in getattr(built_link.link, "events", [])
+                      if e["kind"] == kind and qualifier.get("link") in (None, e["link"])]
+    return min(times) if times else None
 
 
 class StopMonitor:
@@ -87,22 +112,9 @@ class StopMonitor:
         return float(np.asarray(flight.mach).ravel()[0])
 
     def _event_time(self, stop) -> float | None:
-        times = []
-        if stop.event == "mode":
-            sc = next(s for s in self.built.spacecraft if s.name == stop.spacecraft)
-            mission = getattr(getattr(sc.avionics, "gnc", None), "mission", None)
-            times = [t for t, _, to in (mission.log if mission is not None else []) if to == stop.mode]
-        elif stop.event.startswith("parachute_"):
-            for sc in self.built.spacecraft:
-                if stop.spacecraft not in (None, sc.name):
-                    continue
-                times += [e["time_s"] for load in sc.held_loads for e in getattr(load.perturbation, "events", [])
-                          if e["kind"] == stop.event and stop.parachute in (None, e["parachute"])]
-        else:
-            for built_link in self.built.links:
-                times += [e["time_s"] for e in getattr(built_link.link, "events", [])
-                          if e["kind"] == stop.event and stop.link in (None, e["link"])]
-        return min(times) if times else None
+        return event_time(self.built, stop.event, stop.spacecraft,
+                          {name: getattr(stop, name) for name in ("link", "parachute", "engine", "mode")
+                           if getattr(stop, name) is not None})
 
     def check(self, t: float, states: dict, ctx) -> dict[str, object] | None:
         """The stop record of the first condition that fires at output instant t (``states``: each

@@ -153,8 +153,10 @@ class SpacecraftBuild(Protocol):
     def set_wheel_torques(self, mbs: exu.MainSystem, t: float, torques: dict[str, float]) -> None:
         """The avionics' wheel motor torques (N m)."""
 
-    def set_propellant(self, mbs: exu.MainSystem, propellant: float) -> None:
-        """The propellant left (kg): the central body's mass and inertia, and its gravity."""
+    def set_propellant(self, mbs: exu.MainSystem, propellant: float, engines: tuple[float, ...] | list[float] = ()
+                       ) -> None:
+        """The propellant left (kg) in the thrusters' tank and in each engine's (the vehicle's order):
+        the central body's mass and inertia, and its gravity."""
 
     @property
     def mass_changes(self) -> bool:

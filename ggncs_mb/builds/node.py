@@ -54,26 +54,37 @@ _ovt = exu.OutputVariableType
 
 @dataclass
 class PropellantTank:
-    """The thrusters' propellant in the central body: a uniform sphere of ``radius`` at its centre of
+    """The propellant in the central body: the thrusters' tank, a uniform sphere of ``radius``, and
+    each engine's own (``engine_radii``, in the order of the vehicle's engines), all at its centre of
     mass (slosh and the centre-of-mass shift left out). ``dry_mass``, ``dry_inertia_B``: the central
-    body without it."""
+    body without them."""
 
     dry_mass: float
     dry_inertia_B: np.ndarray
     radius: float
+    engine_radii: tuple[float, ...] = ()
 
-    def mass_properties(self, propellant: float) -> tuple[float, np.ndarray]:
-        return (self.dry_mass + propellant,
-                self.dry_inertia_B + propellant * 0.4 * self.radius**2 * np.eye(3))
+    def mass_properties(self, propellant: float, engines: tuple[float, ...] | list[float] = ()
+                        ) -> tuple[float, np.ndarray]:
+        """Mass and inertia of the central body with ``propellant`` kg in the thrusters' tank and
+        ``engines`` kg in the engines' (none given: empty)."""
+        inertia = propellant * 0.4 * self.radius**2
+        inertia += sum(m * 0.4 * r**2 for m, r in zip(engines, self.engine_radii, strict=False))
+        return self.dry_mass + propellant + sum(engines), self.dry_inertia_B + inertia * np.eye(3)
+
+
+def thruster_propellant(vehicle) -> float:
+    """The propellant of the vehicle's thrusters (kg; 0: not tracked)."""
+    return sum(a.propellant_kg for a in vehicle.actuators if a.type == "thrusters")
 
 
 def propellant_tank(vehicle, hub_mass: float, hub_inertia: FloatArray) -> PropellantTank | None:
-    """The tank of the vehicle's thrusters (None without propellant)."""
-    propellant = sum(a.propellant_kg for a in vehicle.actuators if a.type == "thrusters")
-    if propellant <= 0.0:
+    """The tank of the vehicle's thrusters and its engines' tanks (None without propellant)."""
+    engines = getattr(vehicle, "engines", [])
+    if thruster_propellant(vehicle) <= 0.0 and not engines:
         return None
-    radius = max(a.tank_radius_m for a in vehicle.actuators if a.type == "thrusters")
-    return PropellantTank(hub_mass, hub_inertia, radius)
+    radius = max((a.tank_radius_m for a in vehicle.actuators if a.type == "thrusters"), default=0.0)
+    return PropellantTank(hub_mass, hub_inertia, radius, tuple(e.tank_radius_m for e in engines))
 
 
 def add_appendages(mbs: exu.MainSystem, hub: RigidBodyItems, vehicle, com_G: np.ndarray, node_type: exu.NodeType,
@@ -168,8 +179,8 @@ class NodeBuild:
         r_E, v_E, C_EB = C_EI @ (r_I - ctx.origin_I), C_EI @ v_I, C_EI @ C_IB
         tank = propellant_tank(vehicle, hub_mass, hub_inertia)
         if tank is not None:
-            hub_mass, hub_inertia = tank.mass_properties(sum(a.propellant_kg for a in vehicle.actuators
-                                                             if a.type == "thrusters"))
+            hub_mass, hub_inertia = tank.mass_properties(thruster_propellant(vehicle),
+                                                         [e.propellant_kg for e in getattr(vehicle, "engines", [])])
         body = add_rigid_body(mbs, hub_mass, hub_inertia, r_E, v_E, C_EB, omega_B, ctx.node_type, name=instance.name)
         prefix = f"{instance.name}/"  # exudyn item names: unique although several spacecraft are one vehicle
         rigid, flexible = add_appendages(mbs, body, vehicle, hub_com_G, ctx.node_type, ctx.scenario.base_dir, prefix)
@@ -239,10 +250,11 @@ class NodeBuild:
     def mass_changes(self) -> bool:
         return self.propellant is not None
 
-    def set_propellant(self, mbs: exu.MainSystem, propellant: float) -> None:
+    def set_propellant(self, mbs: exu.MainSystem, propellant: float, engines: tuple[float, ...] | list[float] = ()
+                       ) -> None:
         if self.propellant is None:
             return
-        mass, inertia = self.propellant.mass_properties(propellant)
+        mass, inertia = self.propellant.mass_properties(propellant, engines)
         if mass != self.mass:
             set_rigid_body_mass(mbs, self.body.body, mass, inertia)
             if self.gravity is not None:

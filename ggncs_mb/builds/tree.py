@@ -119,7 +119,8 @@ class TreeBuild:
     def mass_changes(self) -> bool:
         return False  # the scenario refuses propellant on a tree
 
-    def set_propellant(self, mbs: exu.MainSystem, propellant: float) -> None:
+    def set_propellant(self, mbs: exu.MainSystem, propellant: float, engines: tuple[float, ...] | list[float] = ()
+                       ) -> None:
         return None
 
     def flexible_appendages(self) -> list[Any]:

@@ -30,7 +30,8 @@ from .channels import ChannelSpec
 
 FloatArray = NDArray[np.float64]
 
-NON_GRAVITATIONAL = ("drag", "srp", "aerodynamics", "parachutes")  # held perturbations an accelerometer feels
+# held perturbations an accelerometer feels (and a user load: its ``non_gravitational`` flag)
+NON_GRAVITATIONAL = ("drag", "srp", "aerodynamics", "parachutes", "engines")
 
 _SENSOR_CHANNELS = {
     Gyro: (3, "rad/s", "B", "measured body rate"),
@@ -73,10 +74,11 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
 
 
 def non_gravitational_force_I(sc) -> FloatArray:
-    """The non-gravitational force on spacecraft ``sc`` now (N, I): its held drag (or aerodynamic load) and radiation
-    pressure and its actuators' force, as held between their updates (what an accelerometer feels)."""
-    force_I = sum((load.force_I for load in sc.held_loads if load.perturbation.name in NON_GRAVITATIONAL),
-                  np.zeros(3))
+    """The non-gravitational force on spacecraft ``sc`` now (N, I): its held drag (or aerodynamic load),
+    radiation pressure, parachutes, engines and user loads and its actuators' force, as held between
+    their updates (what an accelerometer feels)."""
+    force_I = sum((load.force_I for load in sc.held_loads if load.perturbation.name in NON_GRAVITATIONAL
+                   or getattr(load.perturbation, "non_gravitational", False)), np.zeros(3))
     if sc.actuator_load is not None:
         force_I = force_I + sc.actuator_load.force_I
     return force_I

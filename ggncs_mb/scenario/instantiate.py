@@ -262,6 +262,34 @@ def make_perturbations(scenario: Scenario, body: RigidBodySection, base_dir: Pat
     return out
 
 
+def vehicle_table(scenario: Scenario, instance) -> str:
+    """The field path of the table an instance's vehicle comes from (for messages)."""
+    if instance.body is not None or instance.vehicle is None:
+        return f"spacecraft[{scenario.spacecraft.index(instance)}]"
+    return f"vehicles.{instance.vehicle}"
+
+
+def make_force_blocks(scenario: Scenario, instance, vehicle, com_G) -> list[Perturbation]:
+    """The held loads the GNC does not command: the vehicle's engines (one load for all of them, at
+    the smallest of their update intervals) and each of its user loads (its class imported: needs
+    ``scenario.user_code_allowed``, raises ``AvionicsBuildError`` naming the field otherwise)."""
+    from ..environment.engine import EngineLoad
+    from .instantiate_avionics import AvionicsBuildError, make_user_load
+
+    out: list[Perturbation] = []
+    if vehicle.engines:
+        out.append(EngineLoad([e.spec(np.asarray(com_G, dtype=float)) for e in vehicle.engines],
+                              min(e.update_interval_s for e in vehicle.engines)))
+    table = vehicle_table(scenario, instance)
+    for k, section in enumerate(vehicle.user_loads):
+        field = f"{table}.user_loads[{k}]"
+        if not scenario.user_code_allowed:
+            raise AvionicsBuildError(f"{field}.custom_class: {section.custom_class!r} runs Python code; allow it "
+                                     "with --allow-user-code (Python: load_scenario(..., allow_user_code=True))")
+        out.append(make_user_load(section, field, scenario.base_dir))
+    return out
+
+
 def make_aero_load(scenario: Scenario, body: RigidBodySection, aerodynamics: AerodynamicsSection,
                    base_dir: Path | None = None, shared: dict | None = None) -> AerodynamicLoad:
     """The vehicle's aerodynamic table as a held load on its central body: the table's frame T placed in

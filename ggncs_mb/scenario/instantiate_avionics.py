@@ -10,6 +10,7 @@ import importlib
 import importlib.util
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -175,8 +176,11 @@ def _guidance(mode: Any, sun_position_I: Any) -> Any:
     return Slew(q, math.radians(mode.max_rate_deg_s), math.radians(mode.max_acceleration_deg_s2))
 
 
-def load_user_class(spec: str, base_dir: Path | None) -> type:
-    """The class named by 'module:Class' or 'file.py:Class' (a file relative to the scenario's folder)."""
+def load_user_class(spec: str, base_dir: Path | None, field: str = "gnc.custom_class",
+                    interface: Callable[[type], list[str]] = interface_problems, what: str = "the GNC interface",
+                    module_prefix: str = "ggncs_user_gnc_") -> type:
+    """The class named by 'module:Class' or 'file.py:Class' (a file relative to the scenario's folder);
+    ``field`` names it in the messages, ``interface`` lists what it lacks of ``what``."""
     module_name, _, class_name = spec.rpartition(":")
     try:
         if module_name.endswith(".py"):
@@ -184,11 +188,11 @@ def load_user_class(spec: str, base_dir: Path | None) -> type:
             if not path.is_absolute() and base_dir is not None:
                 path = base_dir / path
                 if not path.resolve().is_relative_to(base_dir.resolve()):
-                    raise AvionicsBuildError(f"gnc.custom_class: {module_name!r} is outside the scenario's folder; "
+                    raise AvionicsBuildError(f"{field}: {module_name!r} is outside the scenario's folder; "
                                              "give its absolute path to use it on purpose")
             if not path.is_file():
-                raise AvionicsBuildError(f"gnc.custom_class: no file {path}")
-            loader_spec = importlib.util.spec_from_file_location(f"ggncs_user_gnc_{path.stem}", path)
+                raise AvionicsBuildError(f"{field}: no file {path}")
+            loader_spec = importlib.util.spec_from_file_location(f"{module_prefix}{path.stem}", path)
             module = importlib.util.module_from_spec(loader_spec)
             sys.modules[loader_spec.name] = module
             loader_spec.loader.exec_module(module)
@@ -197,15 +201,34 @@ def load_user_class(spec: str, base_dir: Path | None) -> type:
     except AvionicsBuildError:
         raise
     except Exception as exc:  # the user's module failed to import: say so, with its own message
-        raise AvionicsBuildError(f"gnc.custom_class: could not import {module_name!r}: {exc}") from None
+        raise AvionicsBuildError(f"{field}: could not import {module_name!r}: {exc}") from None
     cls = getattr(module, class_name, None)
     if not isinstance(cls, type):
-        raise AvionicsBuildError(f"gnc.custom_class: {module_name!r} has no class {class_name!r}")
-    problems = interface_problems(cls)
+        raise AvionicsBuildError(f"{field}: {module_name!r} has no class {class_name!r}")
+    problems = interface(cls)
     if problems:
-        raise AvionicsBuildError(f"gnc.custom_class: {spec} does not implement the GNC interface: "
-                                 + "; ".join(problems))
+        raise AvionicsBuildError(f"{field}: {spec} does not implement {what}: " + "; ".join(problems))
     return cls
+
+
+def user_load_interface_problems(cls: type) -> list[str]:
+    """What a user load's class lacks (empty when it has a ``load(t, state, flight)`` method)."""
+    return [] if callable(getattr(cls, "load", None)) else ["it has no method load(t, state, flight)"]
+
+
+def make_user_load(section, field: str, base_dir: Path | None):
+    """A ``[[vehicles.NAME.user_loads]]`` table's held load (``field``: the table's path, for the
+    messages): its class imported and built with the table's parameters."""
+    from ..environment.user_load import UserLoad
+
+    where = f"{field}.custom_class"
+    cls = load_user_class(section.custom_class, base_dir, where, user_load_interface_problems,
+                          "the user-load interface", "ggncs_user_load_")
+    try:
+        instance = cls(dict(section.parameters))
+    except Exception as exc:
+        raise AvionicsBuildError(f"{where}: {section.custom_class}({{parameters}}) failed: {exc}") from None
+    return UserLoad(instance, where, section.force_frame, section.update_interval_s, f"user_{section.name}")
 
 
 def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, base_dir: Path | None,

@@ -37,6 +37,7 @@ from ..frames.time import TimeScaleError, parse_utc
 from .aero_schema import AerodynamicsSection
 from .avionics_schema import ActuatorSection, GncSection, SensorSection, relative_problems
 from .docking_schema import DockingLinkSection, DockingPortSection
+from .engine_schema import EngineSection, UserLoadSection, engine_problems, user_load_problems
 from .parachute_schema import ParachuteSection, parachute_problems
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 from .stop_schema import StopSection, stop_problems
@@ -532,10 +533,18 @@ class VehicleDefinition(Section):
     docking_ports: list[DockingPortSection] = Field(default_factory=list)
     aerodynamics: AerodynamicsSection | None = None
     parachutes: list[ParachuteSection] = Field(default_factory=list)
+    engines: list[EngineSection] = Field(default_factory=list)
+    user_loads: list[UserLoadSection] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _unique_names(self) -> VehicleDefinition:
         parachute_problems(self.parachutes)
+        engine_problems(self.engines, [p.name for p in self.parachutes])
+        user_load_problems(self.user_loads)
+        if self.engines and self.is_tree:
+            raise PydanticCustomError(
+                "engine", "engines {names} burn propellant on a spacecraft with moving joints or wheels: the mass "
+                "update of a kinematic tree is not supported yet", {"names": ", ".join(e.name for e in self.engines)})
         ports = [p.name for p in self.docking_ports]
         if len(set(ports)) < len(ports):
             raise PydanticCustomError("port", "docking port names must be unique; repeated: {names}",
@@ -985,6 +994,7 @@ class Scenario(Section):
         problems += _update_instant_problems(self, self.simulation.duration_s)
         problems += _link_problems(self)
         problems += stop_problems(self)
+        problems += _engine_event_problems(self)
         for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
@@ -1139,6 +1149,38 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
             problems.append(f"{where}.control.momentum_dumping_gain_1_s: momentum dumping needs a positive gain")
     if "magnetorquers" in actuators and env.magnetic_field.model == "none":
         problems.append(f"{where}: magnetorquers need environment.magnetic_field (they act on its field)")
+    return problems
+
+
+def _engine_event_problems(scenario: Scenario) -> list[str]:
+    """An engine ignition after a GNC mode needs a library GNC with that mode and an event switching into
+    it on every spacecraft of the vehicle; after a link event, a docking link (the named one)."""
+    problems = []
+    link_names = [link.link_name for link in scenario.links]
+    for k, sc in enumerate(scenario.spacecraft):
+        if not (sc.vehicle is None or sc.vehicle in scenario.vehicles) or _overrides_fail(scenario, sc):
+            continue
+        for j, engine in enumerate(scenario.vehicle_of(sc).engines):
+            after = engine.ignition.after
+            where = f"spacecraft[{k}] ({sc.name}): engines[{j}].ignition.after"
+            if after is None:
+                continue
+            if after.event == "mode":
+                gnc = sc.gnc
+                if gnc is None or gnc.custom_class is not None:
+                    problems.append(f"{where}.mode: the spacecraft has no library GNC whose modes switch")
+                elif after.mode not in [m.name for m in gnc.modes]:
+                    problems.append(f"{where}.mode: {after.mode!r} is not one of its GNC modes "
+                                    f"({', '.join(m.name for m in gnc.modes)})")
+                elif not any(e.to_mode == after.mode for e in gnc.events):
+                    problems.append(f"{where}.mode: no event of its GNC switches to {after.mode!r}, so the engine "
+                                    "never ignites")
+            elif after.link is not None and after.link not in link_names:
+                problems.append(f"{where}.link: no docking link {after.link!r} (links: "
+                                f"{', '.join(link_names) or 'none'})")
+            elif after.event in ("capture", "failed_capture", "latch", "separation") and not link_names:
+                problems.append(f"{where}.event: a link event ({after.event!r}) needs a [[links]] docking link; the "
+                                "scenario has none")
     return problems
 
 

@@ -9,7 +9,8 @@
                               'latch' or 'separation' (``link``: that link only, default any), or
                               'mode' (``mode``: the GNC of ``spacecraft`` switching into that mode),
                               or a parachute's 'parachute_trigger', 'parachute_inflated',
-                              'parachute_disreef' or 'parachute_release' (``parachute``: that one only)
+                              'parachute_disreef' or 'parachute_release' (``parachute``: that one only),
+                              or an engine's 'engine_ignition' or 'engine_burnout' (``engine``: that one only)
 
 ``spacecraft`` names whose state is checked; it may be left out when the scenario has one
 spacecraft (ground_impact, altitude_below and mach_below with several spacecraft and no name check
@@ -30,6 +31,7 @@ from .schema_base import Section
 
 LINK_EVENTS = ("capture", "failed_capture", "latch", "separation")
 PARACHUTE_EVENTS = ("parachute_trigger", "parachute_inflated", "parachute_disreef", "parachute_release")
+ENGINE_EVENTS = ("engine_ignition", "engine_burnout")
 
 
 class StopSection(Section):
@@ -38,10 +40,11 @@ class StopSection(Section):
     value_m: float | None = Field(None, description="altitude_below: the altitude (geodetic, m)")
     value: float | None = Field(None, gt=0.0, description="mach_below: the Mach number")
     terrain_height_m: float = Field(0.0, description="ground_impact: the terrain above the ellipsoid (m)")
-    event: Literal[(*LINK_EVENTS, *PARACHUTE_EVENTS, "mode")] | None = Field(  # type: ignore[valid-type]
+    event: Literal[(*LINK_EVENTS, *PARACHUTE_EVENTS, *ENGINE_EVENTS, "mode")] | None = Field(  # type: ignore[valid-type]
         None, description="after_event: the event")
     link: str | None = Field(None, description="after_event on a link event: the link (default: any)")
     parachute: str | None = Field(None, description="after_event on a parachute event: the parachute (default: any)")
+    engine: str | None = Field(None, description="after_event on an engine event: the engine (default: any)")
     mode: str | None = Field(None, description="after_event = 'mode': the GNC mode switched into")
     delay_s: float = Field(0.0, ge=0.0, description="after_event: from the event to the stop")
 
@@ -53,7 +56,7 @@ class StopSection(Section):
                                       {"when": self.when, "field": needs[self.when]})
         for name, kinds in (("value_m", ("altitude_below",)), ("value", ("mach_below",)),
                             ("event", ("after_event",)), ("link", ("after_event",)), ("mode", ("after_event",)),
-                            ("parachute", ("after_event",))):
+                            ("parachute", ("after_event",)), ("engine", ("after_event",))):
             if getattr(self, name) is not None and self.when not in kinds:
                 raise PydanticCustomError("stop", "{field} goes with when = '{kinds}' only, not '{when}'",
                                           {"field": name, "kinds": "', '".join(kinds), "when": self.when})
@@ -66,6 +69,9 @@ class StopSection(Section):
         if self.parachute is not None and self.event not in PARACHUTE_EVENTS:
             raise PydanticCustomError("stop", "parachute goes with a parachute event ({kinds}) only",
                                       {"kinds": ", ".join(PARACHUTE_EVENTS)})
+        if self.engine is not None and self.event not in ENGINE_EVENTS:
+            raise PydanticCustomError("stop", "engine goes with an engine event ({kinds}) only",
+                                      {"kinds": ", ".join(ENGINE_EVENTS)})
         return self
 
 
@@ -117,6 +123,13 @@ def stop_problems(scenario) -> list[str]:
             elif stop.parachute is not None and stop.parachute not in names:
                 problems.append(f"{where}.parachute: no parachute {stop.parachute!r} (parachutes: "
                                 f"{', '.join(sorted(names))})")
+        if stop.when == "after_event" and stop.event in ENGINE_EVENTS:
+            names = {e.name for sc in checked for e in scenario.vehicle_of(sc).engines}
+            if not names:
+                problems.append(f"{where}.event: an engine event ({stop.event!r}) needs an engine on "
+                                f"{'the spacecraft' if stop.spacecraft else 'a spacecraft'}; there is none")
+            elif stop.engine is not None and stop.engine not in names:
+                problems.append(f"{where}.engine: no engine {stop.engine!r} (engines: {', '.join(sorted(names))})")
         if stop.when == "after_event" and stop.event == "mode":
             gnc = by_name[stop.spacecraft].gnc
             if gnc is None or gnc.custom_class is not None:
