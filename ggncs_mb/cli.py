@@ -45,6 +45,7 @@ def _load_results(path: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     scenario, text = _load(args.scenario, args.allow_user_code)
+    from .environment.user_load import UserLoadError
     from .pipeline import run_scenario
     from .runner import OutputPathError, ResultsTooLargeError, file_stem
     from .scenario.instantiate_avionics import AvionicsBuildError
@@ -62,6 +63,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     except ResultsTooLargeError as exc:  # before the run, nothing written
         raise UserError(f"{args.scenario}: {exc}") from None
     except AvionicsBuildError as exc:  # raised while building, before the results file exists
+        raise UserError(f"{args.scenario}: {exc}") from None
+    except UserLoadError as exc:  # a user load's class returned no force and moment: the scenario's error
+        if args.debug:
+            raise
         raise UserError(f"{args.scenario}: {exc}") from None
     except Exception as exc:  # SimulationError (the solver, exudyn, a GNC class) or a bug: one line, exit 1
         if args.debug:
@@ -276,13 +281,33 @@ def environment_lines(scenario) -> list[str]:
     if r.pressure:
         lines.append(f"  radiation     pressure, {r.shadow} shadow, {r.flux_1au_w_m2:g} W/m^2 at 1 AU, "
                      f"held {r.update_interval_s:g} s")
+    from .environment.flight import STANDARD_GRAVITY
+
     for table, vehicle in scenario.vehicle_tables():
         if vehicle.parachutes:
             chutes = ", ".join(f"{p.name} ({'/'.join(f'{a:g}' for a in p.drag_areas)} m^2, {_trigger_text(p.trigger)})"
                                for p in vehicle.parachutes)
             lines.append(f"  parachutes    {table}: {chutes}, held "
                          f"{min(p.update_interval_s for p in vehicle.parachutes):g} s")
+        for e in vehicle.engines:
+            burn = e.propellant_kg * STANDARD_GRAVITY * e.isp_s / e.thrust_N
+            lines.append(f"  engine        {table}: {e.name}, {e.thrust_N:g} N, Isp {e.isp_s:g} s, "
+                         f"{e.propellant_kg:g} kg ({burn:.4g} s burn), ignition {_ignition_text(e.ignition)}")
+        for u in vehicle.user_loads:
+            lines.append(f"  user load     {table}: {u.name}, class {u.custom_class} (force in {u.force_frame}), "
+                         f"held {u.update_interval_s:g} s"
+                         + ("" if scenario.user_code_allowed else " (not imported: --allow-user-code imports and "
+                            "checks it)"))
     return lines
+
+
+def _ignition_text(ignition) -> str:
+    """An engine's ignition in words."""
+    if ignition.at_s is not None:
+        return f"at {ignition.at_s:g} s"
+    after = ignition.after
+    which = next((f" {v}" for v in after.qualifier().values()), "")
+    return f"{after.delay_s:g} s after {after.event}{which}"
 
 
 def _trigger_text(trigger) -> str:
@@ -495,14 +520,14 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--keep-failed", action="store_true", help="keep the results of a run that fails (status "
                                                                 "'failed'); by default a failed run leaves none")
     run.add_argument("--allow-user-code", action="store_true", help="import and run the scenario's "
-                                                                    "gnc.custom_class (Python code)")
+                                                                    "gnc.custom_class and user loads (Python code)")
     run.set_defaults(func=cmd_run)
 
     check = sub.add_parser("check", help="validate a scenario and print a summary",
                            description="Validate a scenario file without running it; print what it describes.")
     check.add_argument("scenario", help="scenario file (TOML)")
     check.add_argument("--allow-user-code", action="store_true", help="import and check the scenario's "
-                                                                      "gnc.custom_class (Python code)")
+                                                                      "gnc.custom_class and user loads (Python code)")
     check.set_defaults(func=cmd_check)
 
     plot = sub.add_parser("plot", help="draw the plots of a results file",

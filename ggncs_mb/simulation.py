@@ -168,6 +168,10 @@ def linear_solver(sim: SimulationSection, coordinates: int, spacecraft: int,
     return default
 
 
+def _event_time_of(built: BuiltSystem, spacecraft: str, kind: str, qualifier: dict[str, str]) -> float | None:
+    return event_time(built, kind, spacecraft, qualifier)
+
+
 def _one_instant_flight(mbs: exu.MainSystem, group: FlightOutputs):
     """The flight parameters of a body state now, as FlightOutputs derives them (its channels by name;
     one-wide ones as floats)."""
@@ -261,7 +265,7 @@ class Simulation:
                 flight = _one_instant_flight(self.built.mbs, FlightOutputs.of(built, sc))
             for load in sc.held_loads:
                 if isinstance(load.perturbation, EngineLoad):
-                    load.perturbation.event_time = functools.partial(event_time, built, spacecraft=sc.name)
+                    load.perturbation.event_time = functools.partial(_event_time_of, built, sc.name)
                 elif isinstance(load.perturbation, UserLoad):
                     load.perturbation.flight = flight
 

@@ -41,11 +41,11 @@ class EngineAfterSection(Section):
     def _qualifier_of_its_event(self) -> EngineAfterSection:
         for name, kinds in QUALIFIERS.items():
             if getattr(self, name) is not None and self.event not in kinds:
-                raise PydanticCustomError("engine", "{field} goes with event {kinds} only, not {event!r}",
+                raise PydanticCustomError("engine", "{field} goes with event {kinds} only, not '{event}'",
                                           {"field": name, "kinds": " or ".join(repr(k) for k in kinds),
                                            "event": self.event})
         if self.event in ENGINE_EVENTS and self.engine is None:
-            raise PydanticCustomError("engine", "event {event!r} needs engine (which engine's)", {"event": self.event})
+            raise PydanticCustomError("engine", "event '{event}' needs engine (which engine's)", {"event": self.event})
         if self.event == "mode" and self.mode is None:
             raise PydanticCustomError("engine", "event = 'mode' needs mode (the GNC mode switched into)")
         return self
@@ -118,19 +118,19 @@ def engine_problems(engines: list[EngineSection], parachute_names: list[str]) ->
         if after is None:
             continue
         if after.engine is not None and after.engine not in names:
-            raise PydanticCustomError("engine", "engines.{k}.ignition.after.engine: no engine named {name!r} on this "
+            raise PydanticCustomError("engine", "engines[{k}].ignition.after.engine: no engine named '{name}' on this "
                                       "vehicle (expected one of {names})",
                                       {"k": k, "name": after.engine, "names": ", ".join(names)})
         if after.engine == engine.name:
-            raise PydanticCustomError("engine", "engines.{k}.ignition.after.engine: {name!r} waits on its own event "
+            raise PydanticCustomError("engine", "engines[{k}].ignition.after.engine: '{name}' waits on its own event "
                                       "and never ignites", {"k": k, "name": after.engine})
         if after.event in PARACHUTE_EVENTS:
             if not parachute_names:
-                raise PydanticCustomError("engine", "engines.{k}.ignition.after.event: a parachute event needs a "
+                raise PydanticCustomError("engine", "engines[{k}].ignition.after.event: a parachute event needs a "
                                           "parachute on this vehicle; it has none", {"k": k})
             if after.parachute is not None and after.parachute not in parachute_names:
-                raise PydanticCustomError("engine", "engines.{k}.ignition.after.parachute: no parachute named "
-                                          "{name!r} on this vehicle (expected one of {names})",
+                raise PydanticCustomError("engine", "engines[{k}].ignition.after.parachute: no parachute named "
+                                          "'{name}' on this vehicle (expected one of {names})",
                                           {"k": k, "name": after.parachute, "names": ", ".join(parachute_names)})
     waits = {e.name: e.ignition.after.engine for e in engines
              if e.ignition.after is not None and e.ignition.after.engine is not None}

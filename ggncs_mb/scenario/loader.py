@@ -94,10 +94,11 @@ def missing_files(scenario: Scenario) -> list[str]:
 
 def avionics_problems(scenario: Scenario) -> list[str]:
     """Every sensor and actuator block must build from its section, and a user's GNC class must
-    import and implement the GNC interface (checked here, before anything runs)."""
+    import and implement the GNC interface, a user load's class import, have ``load`` and build from
+    its parameters (checked here, before anything runs, when user code is allowed)."""
     import numpy as np
 
-    from .instantiate_avionics import AvionicsBuildError, load_user_class, make_actuator, make_sensor
+    from .instantiate_avionics import AvionicsBuildError, load_user_class, make_actuator, make_sensor, make_user_load
 
     problems = []
     rng = np.random.default_rng(0)
@@ -112,6 +113,12 @@ def avionics_problems(scenario: Scenario) -> list[str]:
                 make_actuator(actuator, vehicle, np.zeros(3), rng)
             except ValueError as exc:
                 problems.append(f"{table}.actuators[{k}] ({actuator.name}): {exc}")
+        for k, section in enumerate(vehicle.user_loads):
+            if scenario.user_code_allowed:  # imported and built (not called: it is called with the run's state)
+                try:
+                    make_user_load(section, f"{table}.user_loads[{k}]", scenario.base_dir)
+                except AvionicsBuildError as exc:
+                    problems.append(str(exc))
     for k, sc in enumerate(scenario.spacecraft):
         if sc.gnc is not None and sc.gnc.custom_class is not None and scenario.user_code_allowed:
             try:

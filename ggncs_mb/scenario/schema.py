@@ -1162,19 +1162,20 @@ def _engine_event_problems(scenario: Scenario) -> list[str]:
             continue
         for j, engine in enumerate(scenario.vehicle_of(sc).engines):
             after = engine.ignition.after
-            where = f"spacecraft[{k}] ({sc.name}): engines[{j}].ignition.after"
+            table = f"vehicles.{sc.vehicle}" if sc.vehicle is not None else f"spacecraft[{k}]"
+            where = f"{table}.engines[{j}].ignition.after"
             if after is None:
                 continue
             if after.event == "mode":
                 gnc = sc.gnc
                 if gnc is None or gnc.custom_class is not None:
-                    problems.append(f"{where}.mode: the spacecraft has no library GNC whose modes switch")
+                    problems.append(f"{where}.mode: spacecraft {sc.name!r} has no library GNC whose modes switch")
                 elif after.mode not in [m.name for m in gnc.modes]:
-                    problems.append(f"{where}.mode: {after.mode!r} is not one of its GNC modes "
+                    problems.append(f"{where}.mode: {after.mode!r} is not one of the GNC modes of {sc.name!r} "
                                     f"({', '.join(m.name for m in gnc.modes)})")
                 elif not any(e.to_mode == after.mode for e in gnc.events):
-                    problems.append(f"{where}.mode: no event of its GNC switches to {after.mode!r}, so the engine "
-                                    "never ignites")
+                    problems.append(f"{where}.mode: no event of the GNC of {sc.name!r} switches to {after.mode!r}, "
+                                    "so the engine never ignites")
             elif after.link is not None and after.link not in link_names:
                 problems.append(f"{where}.link: no docking link {after.link!r} (links: "
                                 f"{', '.join(link_names) or 'none'})")
