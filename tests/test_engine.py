@@ -115,7 +115,7 @@ def test_an_off_centre_engine_turns_the_stage_by_r_cross_F():
     mdot = F / (G0 * 300.0)
     burn = propellant / mdot
     engine = _engine(thrust_N=F, propellant_kg=propellant, position_G_m=[0.2, 0.5, 0.0], ignition={"at_s": 0.0})
-    built, rec = _run(_data([engine], duration=40.0, output=1.0, body={"center_of_mass_G_m": [0.2, 0.0, 0.0]}))
+    _, rec = _run(_data([engine], duration=40.0, output=1.0, body={"center_of_mass_G_m": [0.2, 0.0, 0.0]}))
     assert burn < 40.0
     expected = -0.5 * F * burn / INERTIA[2]
     omega = rec["s/omega_B"][-1]

@@ -18,11 +18,15 @@ error (:class:`UserLoadError`, naming the field) and ends the run; an exception 
 it as a failed run, naming the class. The load is non-gravitational: an accelerometer feels it and
 it enters the load factor.
 
-Cost, measured on 2026-12-22 on this machine (shared): about 12 us per call of a class returning
-constant vectors without flight parameters, and about 0.4 ms with them (one sample of
-``flight_parameters``, FlightOutputs' own one-instant cost, 350 us): held over 0.1 s, 4 ms of Python
-per simulated second. Left out: a point of application off the centre of mass (give the moment),
-loads on appendages, a call at every solver stage (it is Python: held over ``update_interval``).
+Cost, measured on 2026-12-22 on this 2-core machine with other sessions on it (load average 4-5; the
+facet-free drag load took 110 us per evaluation there): 16 us per call of a class returning constant
+vectors without an atmosphere, 1.4 ms with the flight parameters (one instant of ``FlightOutputs``:
+``flight_parameters`` and the atmosphere's state, the exponential model with its US76 temperature;
+FlightOutputs' docstring measured 350 us for one instant on a quieter machine): held over 0.1 s, up to
+14 ms of Python per simulated second.
+
+Left out: a point of application off the centre of mass (give the moment), loads on appendages, a
+call at every solver stage (it is Python: held over ``update_interval``).
 """
 
 from __future__ import annotations
