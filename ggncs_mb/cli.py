@@ -132,8 +132,10 @@ def describe(scenario) -> str:
         elif stop.when == "mach_below":
             what = f"Mach {stop.value:g}"
         else:
+            owner = ("parachute" if stop.event.startswith("parachute_") else "engine"
+                     if stop.event.startswith("engine_") else "link")
             what = f"{stop.delay_s:g} s after " + (f"mode {stop.mode!r}" if stop.event == "mode"
-                                                    else f"{stop.event} of {stop.link or 'any link'}")
+                                                    else f"{stop.event} of {getattr(stop, owner) or 'any ' + owner}")
         lines.append(f"  stop          {stop.when}: {what}" + (f" ({stop.spacecraft})" if stop.spacecraft else "")
                      + ", at the output instants")
     for sc in scenario.spacecraft:

@@ -12,6 +12,7 @@ all there is.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -357,3 +358,53 @@ def test_an_accelerometer_feels_the_engine():
     mdot = 10000.0 / (G0 * 300.0)
     masses = DRY_KG + 100.0 - mdot * rec.t
     assert rec["s/load_factor"][:, 0] == pytest.approx(10000.0 / (masses * G0), rel=1e-6)
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_deorbit_example_against_an_independent_integration(tmp_path, capsys):
+    """``examples/deorbit_burn.toml`` through ``ggncs run``: a 400 N retro burn (Isp 290 s, 60 kg) from a
+    400 km circular orbit with the capsule held inertial, against scipy's DOP853 (rtol 1e-12) of the
+    same burn written here from its definition: point-mass gravity (the scenario's Earth GM), thrust
+    along -y_I from 30 s for m_p / mdot with the mass m(t) = m0 - mdot (t - 30) decreasing continuously.
+    The run holds the mass over each 0.5 s update, which the test's bound takes from the rocket
+    equation: a velocity error below dv mdot dt / (2 m_dry) = 5.7e-3 m/s and a position error below it
+    times the 490 s from the ignition (2.8 m); RK4's own error at 0.5 s is below 1e-6 m here. The burn
+    time, the stop 60 s after the burnout, the propellant channel and the tank's inertia
+    (0.4 m_p r^2 on each axis) are checked too."""
+    from scipy.integrate import solve_ivp
+
+    from ggncs_mb.results import Results
+
+    assert main(["run", str(EXAMPLES / "deorbit_burn.toml"), "-o", str(tmp_path), "--no-plots", "-q"]) == 0
+    assert "stopped: 63.4107 s after the engine_burnout event (at 456.589 s), t = 520 s" in capsys.readouterr().out
+    results = Results.load(tmp_path / "deorbit_burn.h5")
+    mu, F, isp, m0, m_p, t_ign = 3.986004415e14, 400.0, 290.0, 1060.0, 60.0, 30.0
+    mdot = F / (G0 * isp)
+    burn = m_p / mdot
+    kinds = {e["kind"]: e["time_s"] for e in results.events}
+    assert kinds["engine_ignition"] == t_ign and kinds["engine_burnout"] == pytest.approx(t_ign + burn, abs=1e-9)
+    t = results.time
+    assert t[-1] == 520.0 and results.stop["event_time_s"] == pytest.approx(t_ign + burn, abs=1e-9)
+
+    def rhs(time, y, thrusting):
+        r, v = y[:3], y[3:]
+        a = -mu * r / np.linalg.norm(r) ** 3
+        if thrusting:
+            a = a + np.array([0.0, -F, 0.0]) / (m0 - mdot * (time - t_ign))
+        return np.concatenate([v, a])
+
+    y = np.concatenate([results["capsule/position_I"][0], results["capsule/velocity_I"][0]])
+    for start, end, thrusting in ((0.0, t_ign, False), (t_ign, t_ign + burn, True), (t_ign + burn, t[-1], False)):
+        y = solve_ivp(rhs, (start, end), y, args=(thrusting,), method="DOP853", rtol=1e-12, atol=1e-6).y[:, -1]
+    dv = G0 * isp * np.log(m0 / (m0 - m_p))
+    bound_v = dv * mdot * 0.5 / (2.0 * (m0 - m_p))
+    assert np.linalg.norm(results["capsule/velocity_I"][-1] - y[3:]) < bound_v
+    assert np.linalg.norm(results["capsule/position_I"][-1] - y[:3]) < bound_v * (t[-1] - t_ign)
+    assert np.abs(results["capsule/omega_B"]).max() < 1e-12  # through the centre of mass: no moment
+    assert results["capsule/engine_retro_propellant_kg"][-1, 0] == 0.0
+    assert results["capsule/engine_retro_propellant_kg"][4, 0] == pytest.approx(m_p - mdot * (t[4] - t_ign))
+    attrs = results.spacecraft_attrs["capsule"]  # as built: the central body with the full tank
+    assert attrs["mass_kg"] == m0
+    assert np.diag(attrs["inertia_B_kg_m2"]) == pytest.approx(np.array([600.0, 650.0, 500.0]) + 0.4 * m_p * 0.3**2)
