@@ -95,8 +95,10 @@ class FlightOutputs:
     """The geodetic and flight-parameter channels of a spacecraft where the run has an atmosphere
     (:func:`ggncs_mb.environment.flight.flight_parameters`, the one place they are computed: its
     docstring states the conventions), derived for a batch of output instants at once. Captured at
-    each instant: the state and the specific non-gravitational force (held drag and radiation
-    pressure, the actuators: :func:`ggncs_mb.outputs.avionics.non_gravitational_force_I`). The
+    each instant: the state and the specific non-gravitational force (held drag or aerodynamic load,
+    radiation pressure, parachutes, engines, user loads, the actuators:
+    :func:`ggncs_mb.outputs.avionics.non_gravitational_force_I`). A user load gets the same
+    computation for its one instant (``simulation._one_instant_flight``). The
     atmosphere is asked once per batch, or once per instant for one depending on it (NRLMSIS).
     Measured on 2026-12-22 (the machine shared): 0.66 ms for a batch of 256 instants with an
     exponential atmosphere, 2.6 us per instant, against 350 us for one instant alone; NRLMSIS adds
