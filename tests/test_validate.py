@@ -63,6 +63,9 @@ MUTATIONS = {  # what the reference cannot model: the field the message must nam
     "wheel_limit": ("vehicles.flexsat.wheels", [wheel(max_torque_N_m=0.1)],
                     "vehicles.flexsat.wheels[0].max_torque_N_m"),
     "rotating": ("spacecraft.0.attitude", {"omega_B_deg_s": [0.0, 0.0, 1.0]}, "spacecraft[0].attitude"),
+    "engine": ("vehicles.flexsat.engines", [{"name": "kick", "thrust_N": 10.0, "isp_s": 300.0, "direction_B": [1, 0, 0],
+                                             "propellant_kg": 1.0, "ignition": {"at_s": 0.1}}],
+               "vehicles.flexsat.engines"),
 }
 
 

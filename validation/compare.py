@@ -114,6 +114,12 @@ def spacecraft_problems(scenario: Scenario, index: int, at_rest: bool = True) ->
     if vehicle.actuators:
         problems.append(f"{where}.actuators [avionics]: the reference has no actuators "
                         f"({', '.join(a.name for a in vehicle.actuators)})")
+    if vehicle.engines:
+        problems.append(f"{where}.engines: the reference has no engines and a constant mass "
+                        f"({', '.join(e.name for e in vehicle.engines)})")
+    if vehicle.user_loads:
+        problems.append(f"{where}.user_loads: the reference has no user loads "
+                        f"({', '.join(u.name for u in vehicle.user_loads)})")
     for k, app in enumerate(vehicle.appendages):
         if app.joint.state == "driven":
             problems.append(f"{where}.appendages[{k}].joint.state = 'driven' ({app.name}): the reference has no "
