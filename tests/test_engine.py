@@ -81,6 +81,7 @@ def test_tsiolkovsky_in_free_space_and_its_first_order_mass_update():
         errors.append(error)
         x_B_I = quat_to_matrix(rec["s/q_IB"][-1]) @ np.array([1.0, 0.0, 0.0])
         assert np.linalg.norm(dv_I / np.linalg.norm(dv_I) - x_B_I) < 1e-12
+        assert rec["s/force_engines_I"][5] == pytest.approx(10000.0 * x_B_I, rel=1e-12, abs=1e-9)
         assert rec["s/engine_main_propellant_kg"][-1][0] == 0.0
         assert built.spacecraft[0].build.mass == DRY_KG  # the central body is dry again
     assert 1.9 < errors[0] / errors[1] < 2.1

@@ -40,7 +40,7 @@ from .docking_schema import DockingLinkSection, DockingPortSection
 from .engine_schema import EngineSection, UserLoadSection, engine_problems, user_load_problems
 from .parachute_schema import ParachuteSection, parachute_problems
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
-from .stop_schema import StopSection, stop_problems
+from .stop_schema import StopSection, event_source_problem, stop_problems
 
 MAX_BODY_RATE_DEG_S = 36_000.0  # 100 revolutions per second; the fastest spin-stabilised craft turn at ~1
 MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
@@ -1166,22 +1166,9 @@ def _engine_event_problems(scenario: Scenario) -> list[str]:
             where = f"{table}.engines[{j}].ignition.after"
             if after is None:
                 continue
-            if after.event == "mode":
-                gnc = sc.gnc
-                if gnc is None or gnc.custom_class is not None:
-                    problems.append(f"{where}.mode: spacecraft {sc.name!r} has no library GNC whose modes switch")
-                elif after.mode not in [m.name for m in gnc.modes]:
-                    problems.append(f"{where}.mode: {after.mode!r} is not one of the GNC modes of {sc.name!r} "
-                                    f"({', '.join(m.name for m in gnc.modes)})")
-                elif not any(e.to_mode == after.mode for e in gnc.events):
-                    problems.append(f"{where}.mode: no event of the GNC of {sc.name!r} switches to {after.mode!r}, "
-                                    "so the engine never ignites")
-            elif after.link is not None and after.link not in link_names:
-                problems.append(f"{where}.link: no docking link {after.link!r} (links: "
-                                f"{', '.join(link_names) or 'none'})")
-            elif after.event in ("capture", "failed_capture", "latch", "separation") and not link_names:
-                problems.append(f"{where}.event: a link event ({after.event!r}) needs a [[links]] docking link; the "
-                                "scenario has none")
+            problem = event_source_problem(where, after.event, after.link, after.mode, link_names, sc.name, sc.gnc)
+            if problem is not None:
+                problems.append(problem)
     return problems
 
 

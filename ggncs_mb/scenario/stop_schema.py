@@ -85,6 +85,28 @@ def start_altitude_m(r_I: np.ndarray, equatorial_radius: float, flattening: floa
     return float(height)
 
 
+def event_source_problem(where: str, event: str, link: str | None, mode: str | None, link_names: list[str],
+                         spacecraft: str | None, gnc) -> str | None:
+    """Why an event of a link or a GNC mode can never happen ('field: why'), or None: a link event
+    without a docking link (or naming none of them); a mode of ``spacecraft`` whose ``gnc`` is not the
+    library's, has no such mode or no event switching into it (the initial mode is never switched
+    into). For the stops' after_event and the engines' ignitions."""
+    if event in LINK_EVENTS:
+        if not link_names:
+            return f"{where}.event: a link event ({event!r}) needs a [[links]] docking link; the scenario has none"
+        if link is not None and link not in link_names:
+            return f"{where}.link: no docking link {link!r} (links: {', '.join(link_names)})"
+    if event == "mode":
+        if gnc is None or gnc.custom_class is not None:
+            return f"{where}.mode: spacecraft {spacecraft!r} has no library GNC whose modes switch"
+        if mode not in [m.name for m in gnc.modes]:
+            return (f"{where}.mode: {mode!r} is not one of the GNC modes of {spacecraft!r} "
+                    f"({', '.join(m.name for m in gnc.modes)})")
+        if not any(e.to_mode == mode for e in gnc.events):
+            return f"{where}.mode: no event of {spacecraft!r} switches to {mode!r}, so it can never fire"
+    return None
+
+
 def stop_problems(scenario) -> list[str]:
     """Stop conditions that name what does not exist or can never fire, as 'field: why' lines.
 
@@ -109,38 +131,23 @@ def stop_problems(scenario) -> list[str]:
         if stop.when == "mach_below" and scenario.environment.atmosphere.model == "none":
             problems.append(f"{where}.value: mach_below needs an atmosphere (environment.atmosphere.model is "
                             "'none'), so it can never fire")
-        if stop.when == "after_event" and stop.event in ("capture", "failed_capture", "latch", "separation"):
-            if not link_names:
-                problems.append(f"{where}.event: a link event ({stop.event!r}) needs a [[links]] docking link; "
-                                "the scenario has none")
-            elif stop.link is not None and stop.link not in link_names:
-                problems.append(f"{where}.link: no docking link {stop.link!r} (links: {', '.join(link_names)})")
-        if stop.when == "after_event" and stop.event in PARACHUTE_EVENTS:
-            names = {p.name for sc in checked for p in scenario.vehicle_of(sc).parachutes}
+        if stop.when == "after_event":
+            problem = event_source_problem(where, stop.event, stop.link, stop.mode, link_names,
+                                           stop.spacecraft, by_name[stop.spacecraft].gnc if stop.spacecraft else None)
+            if problem is not None:
+                problems.append(problem)
+        for kinds, owner, attribute in ((PARACHUTE_EVENTS, "parachute", "parachutes"),
+                                        (ENGINE_EVENTS, "engine", "engines")):
+            if stop.when != "after_event" or stop.event not in kinds:
+                continue
+            names = {item.name for sc in checked for item in getattr(scenario.vehicle_of(sc), attribute)}
+            article = "an" if owner[0] in "aeiou" else "a"
             if not names:
-                problems.append(f"{where}.event: a parachute event ({stop.event!r}) needs a parachute on "
+                problems.append(f"{where}.event: {article} {owner} event ({stop.event!r}) needs {article} {owner} on "
                                 f"{'the spacecraft' if stop.spacecraft else 'a spacecraft'}; there is none")
-            elif stop.parachute is not None and stop.parachute not in names:
-                problems.append(f"{where}.parachute: no parachute {stop.parachute!r} (parachutes: "
+            elif getattr(stop, owner) is not None and getattr(stop, owner) not in names:
+                problems.append(f"{where}.{owner}: no {owner} {getattr(stop, owner)!r} ({attribute}: "
                                 f"{', '.join(sorted(names))})")
-        if stop.when == "after_event" and stop.event in ENGINE_EVENTS:
-            names = {e.name for sc in checked for e in scenario.vehicle_of(sc).engines}
-            if not names:
-                problems.append(f"{where}.event: an engine event ({stop.event!r}) needs an engine on "
-                                f"{'the spacecraft' if stop.spacecraft else 'a spacecraft'}; there is none")
-            elif stop.engine is not None and stop.engine not in names:
-                problems.append(f"{where}.engine: no engine {stop.engine!r} (engines: {', '.join(sorted(names))})")
-        if stop.when == "after_event" and stop.event == "mode":
-            gnc = by_name[stop.spacecraft].gnc
-            if gnc is None or gnc.custom_class is not None:
-                problems.append(f"{where}.mode: spacecraft {stop.spacecraft!r} has no library GNC whose modes "
-                                "switch")
-            elif stop.mode not in [m.name for m in gnc.modes]:
-                problems.append(f"{where}.mode: {stop.mode!r} is not one of the GNC modes of {stop.spacecraft!r} "
-                                f"({', '.join(m.name for m in gnc.modes)})")
-            elif not any(e.to_mode == stop.mode for e in gnc.events):
-                problems.append(f"{where}.mode: no event of {stop.spacecraft!r} switches to {stop.mode!r}, so it "
-                                "can never fire")
         if stop.when in ("ground_impact", "altitude_below"):
             level = stop.terrain_height_m if stop.when == "ground_impact" else stop.value_m
             field = "terrain_height_m" if stop.when == "ground_impact" else "value_m"
