@@ -24,8 +24,9 @@ first update at or after the event plus the delay (within one interval; its ``en
 has that time and ``requested_s`` the event's); its burnout then falls inside an interval, over which
 the engine gives the thrust averaged over the interval (F times the burning fraction), so that the
 impulse and the propellant are exact and the propellant is zero at the burnout's exact time, the
-time of its ``engine_burnout`` event. Events: dicts ``time_s``, ``kind``, ``engine`` in
-``Results.events``.
+time of its ``engine_burnout`` event. Within one instant the held loads update before the avionics,
+so a GNC mode switch is seen at the engine's next update. Events: dicts ``time_s``, ``kind``,
+``engine`` in ``Results.events``.
 
 Left out: throttling and thrust profiles (the thrust is constant), start-up and shut-down transients,
 thrust misalignment and its noise, a nozzle gimbal or thrust vector control, the plume (its
