@@ -409,3 +409,26 @@ def test_the_deorbit_example_against_an_independent_integration(tmp_path, capsys
     attrs = results.spacecraft_attrs["capsule"]  # as built: the central body with the full tank
     assert attrs["mass_kg"] == m0
     assert np.diag(attrs["inertia_B_kg_m2"]) == pytest.approx(np.array([600.0, 650.0, 500.0]) + 0.4 * m_p * 0.3**2)
+
+
+def test_ignition_after_a_gnc_mode_switch():
+    """nadir_pointing.toml's GNC switched into a 'hold' mode at its 3.5 s cycle (tests/test_stops.py's
+    case); an engine waits on that switch with no delay. At one instant the held loads update before
+    the avionics, so the engine sees the switch at its next update, 3.6 s on its 0.1 s grid: its
+    ignition event says so, with the switch's 3.5 s as requested_s. The run stops at the first output
+    instant after the ignition (4 s)."""
+    from ggncs_mb.assembly import build
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.scenario import scenario_from_dict
+    from ggncs_mb.simulation import Simulation
+    from tests.test_stops import gnc_switching
+
+    data = gnc_switching([{"when": "after_event", "event": "engine_ignition", "spacecraft": "molniya"}])
+    vehicle = data["spacecraft"][0]["vehicle"]
+    data["vehicles"][vehicle]["engines"] = [_engine(thrust_N=1.0, propellant_kg=1.0,
+                                                    ignition={"after": {"event": "mode", "mode": "hold"}})]
+    built = build(scenario_from_dict(data))
+    summary = Simulation(built).run(MemoryRecorder())
+    ignition = next(e for e in run_events(built) if e["kind"] == "engine_ignition")
+    assert ignition["time_s"] == pytest.approx(3.6, abs=1e-9) and ignition["requested_s"] == pytest.approx(3.5)
+    assert summary.status == "stopped" and summary.end_time_s == pytest.approx(4.0)
