@@ -37,9 +37,10 @@ from ..frames.time import TimeScaleError, parse_utc
 from .aero_schema import AerodynamicsSection
 from .avionics_schema import ActuatorSection, GncSection, SensorSection, relative_problems
 from .docking_schema import DockingLinkSection, DockingPortSection
+from .engine_schema import EngineSection, UserLoadSection, engine_problems, user_load_problems
 from .parachute_schema import ParachuteSection, parachute_problems
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
-from .stop_schema import StopSection, stop_problems
+from .stop_schema import StopSection, event_source_problem, stop_problems
 
 MAX_BODY_RATE_DEG_S = 36_000.0  # 100 revolutions per second; the fastest spin-stabilised craft turn at ~1
 MAX_NAME_LENGTH = 100  # the results file names are made from it; a file name has at most 255 bytes
@@ -536,10 +537,18 @@ class VehicleDefinition(Section):
     docking_ports: list[DockingPortSection] = Field(default_factory=list)
     aerodynamics: AerodynamicsSection | None = None
     parachutes: list[ParachuteSection] = Field(default_factory=list)
+    engines: list[EngineSection] = Field(default_factory=list)
+    user_loads: list[UserLoadSection] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _unique_names(self) -> VehicleDefinition:
         parachute_problems(self.parachutes)
+        engine_problems(self.engines, [p.name for p in self.parachutes])
+        user_load_problems(self.user_loads)
+        if self.engines and self.is_tree:
+            raise PydanticCustomError(
+                "engine", "engines {names} burn propellant on a spacecraft with moving joints or wheels: the mass "
+                "update of a kinematic tree is not supported yet", {"names": ", ".join(e.name for e in self.engines)})
         ports = [p.name for p in self.docking_ports]
         if len(set(ports)) < len(ports):
             raise PydanticCustomError("port", "docking port names must be unique; repeated: {names}",
@@ -989,6 +998,7 @@ class Scenario(Section):
         problems += _update_instant_problems(self, self.simulation.duration_s)
         problems += _link_problems(self)
         problems += stop_problems(self)
+        problems += _engine_event_problems(self)
         for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
@@ -1143,6 +1153,26 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
             problems.append(f"{where}.control.momentum_dumping_gain_1_s: momentum dumping needs a positive gain")
     if "magnetorquers" in actuators and env.magnetic_field.model == "none":
         problems.append(f"{where}: magnetorquers need environment.magnetic_field (they act on its field)")
+    return problems
+
+
+def _engine_event_problems(scenario: Scenario) -> list[str]:
+    """An engine ignition after a GNC mode needs a library GNC with that mode and an event switching into
+    it on every spacecraft of the vehicle; after a link event, a docking link (the named one)."""
+    problems = []
+    link_names = [link.link_name for link in scenario.links]
+    for k, sc in enumerate(scenario.spacecraft):
+        if not (sc.vehicle is None or sc.vehicle in scenario.vehicles) or _overrides_fail(scenario, sc):
+            continue
+        for j, engine in enumerate(scenario.vehicle_of(sc).engines):
+            after = engine.ignition.after
+            table = f"vehicles.{sc.vehicle}" if sc.vehicle is not None else f"spacecraft[{k}]"
+            where = f"{table}.engines[{j}].ignition.after"
+            if after is None:
+                continue
+            problem = event_source_problem(where, after.event, after.link, after.mode, link_names, sc.name, sc.gnc)
+            if problem is not None:
+                problems.append(problem)
     return problems
 
 

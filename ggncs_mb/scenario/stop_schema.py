@@ -15,7 +15,8 @@ Mars's elevations are quoted from), the ellipsoid elsewhere.
                               'latch' or 'separation' (``link``: that link only, default any), or
                               'mode' (``mode``: the GNC of ``spacecraft`` switching into that mode),
                               or a parachute's 'parachute_trigger', 'parachute_inflated',
-                              'parachute_disreef' or 'parachute_release' (``parachute``: that one only)
+                              'parachute_disreef' or 'parachute_release' (``parachute``: that one only),
+                              or an engine's 'engine_ignition' or 'engine_burnout' (``engine``: that one only)
 
 ``spacecraft`` names whose state is checked; it may be left out when the scenario has one
 spacecraft (ground_impact, altitude_below and mach_below with several spacecraft and no name check
@@ -38,6 +39,7 @@ from .schema_base import Section
 
 LINK_EVENTS = ("capture", "failed_capture", "latch", "separation")
 PARACHUTE_EVENTS = ("parachute_trigger", "parachute_inflated", "parachute_disreef", "parachute_release")
+ENGINE_EVENTS = ("engine_ignition", "engine_burnout")
 
 
 class StopSection(Section):
@@ -49,10 +51,11 @@ class StopSection(Section):
     surface: Literal["ellipsoid", "areoid"] | None = Field(
         None, description="ground_impact, altitude_below: the reference surface of the altitude, 'ellipsoid' "
         "(geodetic) or 'areoid' (Mars only); default the areoid about Mars, the ellipsoid elsewhere")
-    event: Literal[(*LINK_EVENTS, *PARACHUTE_EVENTS, "mode")] | None = Field(  # type: ignore[valid-type]
+    event: Literal[(*LINK_EVENTS, *PARACHUTE_EVENTS, *ENGINE_EVENTS, "mode")] | None = Field(  # type: ignore[valid-type]
         None, description="after_event: the event")
     link: str | None = Field(None, description="after_event on a link event: the link (default: any)")
     parachute: str | None = Field(None, description="after_event on a parachute event: the parachute (default: any)")
+    engine: str | None = Field(None, description="after_event on an engine event: the engine (default: any)")
     mode: str | None = Field(None, description="after_event = 'mode': the GNC mode switched into")
     delay_s: float = Field(0.0, ge=0.0, description="after_event: from the event to the stop")
 
@@ -64,7 +67,8 @@ class StopSection(Section):
                                       {"when": self.when, "field": needs[self.when]})
         for name, kinds in (("value_m", ("altitude_below",)), ("value", ("mach_below",)),
                             ("event", ("after_event",)), ("link", ("after_event",)), ("mode", ("after_event",)),
-                            ("parachute", ("after_event",)), ("surface", ("ground_impact", "altitude_below"))):
+                            ("parachute", ("after_event",)), ("engine", ("after_event",)),
+                            ("surface", ("ground_impact", "altitude_below"))):
             if getattr(self, name) is not None and self.when not in kinds:
                 raise PydanticCustomError("stop", "{field} goes with when = '{kinds}' only, not '{when}'",
                                           {"field": name, "kinds": "', '".join(kinds), "when": self.when})
@@ -77,6 +81,9 @@ class StopSection(Section):
         if self.parachute is not None and self.event not in PARACHUTE_EVENTS:
             raise PydanticCustomError("stop", "parachute goes with a parachute event ({kinds}) only",
                                       {"kinds": ", ".join(PARACHUTE_EVENTS)})
+        if self.engine is not None and self.event not in ENGINE_EVENTS:
+            raise PydanticCustomError("stop", "engine goes with an engine event ({kinds}) only",
+                                      {"kinds": ", ".join(ENGINE_EVENTS)})
         return self
 
 
@@ -112,6 +119,28 @@ def stop_surface(stop: StopSection, planet) -> str:
     return "areoid" if areoid_of(planet) is not None else "ellipsoid"
 
 
+def event_source_problem(where: str, event: str, link: str | None, mode: str | None, link_names: list[str],
+                         spacecraft: str | None, gnc) -> str | None:
+    """Why an event of a link or a GNC mode can never happen ('field: why'), or None: a link event
+    without a docking link (or naming none of them); a mode of ``spacecraft`` whose ``gnc`` is not the
+    library's, has no such mode or no event switching into it (the initial mode is never switched
+    into). For the stops' after_event and the engines' ignitions."""
+    if event in LINK_EVENTS:
+        if not link_names:
+            return f"{where}.event: a link event ({event!r}) needs a [[links]] docking link; the scenario has none"
+        if link is not None and link not in link_names:
+            return f"{where}.link: no docking link {link!r} (links: {', '.join(link_names)})"
+    if event == "mode":
+        if gnc is None or gnc.custom_class is not None:
+            return f"{where}.mode: spacecraft {spacecraft!r} has no library GNC whose modes switch"
+        if mode not in [m.name for m in gnc.modes]:
+            return (f"{where}.mode: {mode!r} is not one of the GNC modes of {spacecraft!r} "
+                    f"({', '.join(m.name for m in gnc.modes)})")
+        if not any(e.to_mode == mode for e in gnc.events):
+            return f"{where}.mode: no event of {spacecraft!r} switches to {mode!r}, so it can never fire"
+    return None
+
+
 def stop_problems(scenario) -> list[str]:
     """Stop conditions that name what does not exist or can never fire, as 'field: why' lines.
 
@@ -136,31 +165,23 @@ def stop_problems(scenario) -> list[str]:
         if stop.when == "mach_below" and scenario.environment.atmosphere.model == "none":
             problems.append(f"{where}.value: mach_below needs an atmosphere (environment.atmosphere.model is "
                             "'none'), so it can never fire")
-        if stop.when == "after_event" and stop.event in ("capture", "failed_capture", "latch", "separation"):
-            if not link_names:
-                problems.append(f"{where}.event: a link event ({stop.event!r}) needs a [[links]] docking link; "
-                                "the scenario has none")
-            elif stop.link is not None and stop.link not in link_names:
-                problems.append(f"{where}.link: no docking link {stop.link!r} (links: {', '.join(link_names)})")
-        if stop.when == "after_event" and stop.event in PARACHUTE_EVENTS:
-            names = {p.name for sc in checked for p in scenario.vehicle_of(sc).parachutes}
+        if stop.when == "after_event":
+            problem = event_source_problem(where, stop.event, stop.link, stop.mode, link_names,
+                                           stop.spacecraft, by_name[stop.spacecraft].gnc if stop.spacecraft else None)
+            if problem is not None:
+                problems.append(problem)
+        for kinds, owner, attribute in ((PARACHUTE_EVENTS, "parachute", "parachutes"),
+                                        (ENGINE_EVENTS, "engine", "engines")):
+            if stop.when != "after_event" or stop.event not in kinds:
+                continue
+            names = {item.name for sc in checked for item in getattr(scenario.vehicle_of(sc), attribute)}
+            article = "an" if owner[0] in "aeiou" else "a"
             if not names:
-                problems.append(f"{where}.event: a parachute event ({stop.event!r}) needs a parachute on "
+                problems.append(f"{where}.event: {article} {owner} event ({stop.event!r}) needs {article} {owner} on "
                                 f"{'the spacecraft' if stop.spacecraft else 'a spacecraft'}; there is none")
-            elif stop.parachute is not None and stop.parachute not in names:
-                problems.append(f"{where}.parachute: no parachute {stop.parachute!r} (parachutes: "
+            elif getattr(stop, owner) is not None and getattr(stop, owner) not in names:
+                problems.append(f"{where}.{owner}: no {owner} {getattr(stop, owner)!r} ({attribute}: "
                                 f"{', '.join(sorted(names))})")
-        if stop.when == "after_event" and stop.event == "mode":
-            gnc = by_name[stop.spacecraft].gnc
-            if gnc is None or gnc.custom_class is not None:
-                problems.append(f"{where}.mode: spacecraft {stop.spacecraft!r} has no library GNC whose modes "
-                                "switch")
-            elif stop.mode not in [m.name for m in gnc.modes]:
-                problems.append(f"{where}.mode: {stop.mode!r} is not one of the GNC modes of {stop.spacecraft!r} "
-                                f"({', '.join(m.name for m in gnc.modes)})")
-            elif not any(e.to_mode == stop.mode for e in gnc.events):
-                problems.append(f"{where}.mode: no event of {stop.spacecraft!r} switches to {stop.mode!r}, so it "
-                                "can never fire")
         if stop.surface == "areoid" and scenario.central_body.name != "mars":
             problems.append(f"{where}.surface: 'areoid' is the Mars (MOLA) areoid; the central body is "
                             f"{planet.name!r}, use 'ellipsoid'")
