@@ -24,6 +24,7 @@ from .bodies.rigid import lie_group_frame_C_IE, rigid_body_node_type
 from .builds import build_class, choose_build
 from .builds.base import BuildContext, SpacecraftBuild
 from .environment.gravity import PointMassGravity, ZonalGravity
+from .environment.parachute import ParachuteLoad
 from .environment.perturbations import BodyState
 from .environment.planets import Planet
 from .environment.probe import EnvironmentProbe
@@ -163,6 +164,10 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
             mass, inertia_B = nominal_mass_properties(mbs, sc)
             sc.avionics = make_avionics(scenario, instance, vehicle, mass, inertia_B, sc.build.com_G, planet.gm,
                                         onboard_sun(epoch, planet), gravity)
+            mission = getattr(sc.avionics.gnc, "mission", None)
+            for load in sc.held_loads:  # the mission manager's deploy command reaches the parachutes
+                if isinstance(load.perturbation, ParachuteLoad):
+                    load.perturbation.mission = mission
     built = BuiltSystem(scenario, system_container, mbs, epoch, planet, rotation, gravity, built_spacecraft,
                         ephemeris, probe, ctx.keep_alive, built_links)
     built.system_outputs = system_outputs(built)

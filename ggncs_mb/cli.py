@@ -88,8 +88,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from .scenario.parachute_schema import start_trigger_warnings
+
     scenario, _ = _load(args.scenario, args.allow_user_code)
     print(describe(scenario))
+    for note in start_trigger_warnings(scenario):  # valid, but likely not what was meant
+        print(f"warning: {note}")
     return 0
 
 
@@ -286,6 +290,8 @@ def environment_lines(scenario) -> list[str]:
 
 
 def _trigger_text(trigger) -> str:
+    if trigger.mode is not None:
+        return f"on entering GNC mode {trigger.mode}"
     if trigger.after is not None:
         return f"{trigger.after.delay_s:g} s after {trigger.after.parachute} {trigger.after.event}"
     field = next(name for name in type(trigger).model_fields if getattr(trigger, name) is not None)

@@ -271,6 +271,10 @@ class LibraryGnc:
     # docking_state and docking_failed
     docking_status: str | None = None
     _docking: FloatArray | None = None
+    # The air_data sensor's name (None: none): its newest valid measurement gives the mission
+    # manager's mach, altitude_m and dynamic_pressure_pa
+    air_data: str | None = None
+    _air_data: FloatArray | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.orbit_navigation, FilteredOrbitNavigation):
@@ -360,6 +364,13 @@ class LibraryGnc:
                 self._docking = np.asarray(newest.value, dtype=float)
             if self._docking is not None:
                 quantities["docking_state"], quantities["docking_failed"] = (float(x) for x in self._docking)
+        if self.air_data is not None:
+            newest = newest_valid(measurements.get(self.air_data, []))
+            if newest is not None:
+                self._air_data = np.asarray(newest.value, dtype=float)
+            if self._air_data is not None:  # [altitude, mach, q, ...]: ggncs_mb.avionics.sensors.AirData
+                quantities["altitude_m"], quantities["mach"], quantities["dynamic_pressure_pa"] = (
+                    float(x) for x in self._air_data[:3])
         if self.mission.update(t, quantities):
             guidance = self.modes[self.mission.mode].guidance
             if isinstance(guidance, Slew):

@@ -95,6 +95,12 @@ class AvionicsLoop:
                 field = True
         return sun, field
 
+    def flight_needed(self, t: float) -> bool:
+        """Whether a sensor sampling at t reads the flight parameters (an air-data sensor): the run
+        computes them only then (about 0.3 ms)."""
+        return any(getattr(item.sensor, "uses_flight", False) and is_instant(t, item.period_s)
+                   for item in self.sensors)
+
     def targets_needed(self, t: float) -> list[str]:
         """The spacecraft whose true state the blocks due at t read: the targets of the relative
         sensors sampling now and, at a GNC cycle, the GNC's relative-navigation target (kept with

@@ -10,8 +10,11 @@ body rate magnitude), ``wheel_momentum_N_m_s`` (magnitude of the wheels' momentu
 (magnitude of the estimated relative velocity in the target's LVLH frame), ``position_error_m`` and
 ``velocity_error_m_s`` (estimated relative state against the translational reference) and
 ``phase_complete`` (1 once the mode's translational guidance has finished, else 0: an event on it
-gives ``above = 0.5``) and, with a docking_status sensor, ``docking_state`` (0 free, 1 captured,
-2 latched) and ``docking_failed`` (1 after a contact outside the capture envelope).
+gives ``above = 0.5``), with a docking_status sensor, ``docking_state`` (0 free, 1 captured,
+2 latched) and ``docking_failed`` (1 after a contact outside the capture envelope) and, with an
+air_data sensor, its newest valid measurement of ``mach``, ``altitude_m`` (geodetic) and
+``dynamic_pressure_pa`` (with its errors: an event on them switches on what the GNC measures).
+A quantity the GNC has no value of yet (no valid measurement so far) never fires an event.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from dataclasses import dataclass, field
 
 QUANTITIES = ("time_s", "mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s",
               "range_m", "range_rate_m_s", "relative_speed_m_s", "position_error_m", "velocity_error_m_s",
-              "phase_complete", "docking_state", "docking_failed")
+              "phase_complete", "docking_state", "docking_failed", "mach", "altitude_m", "dynamic_pressure_pa")
 
 
 @dataclass

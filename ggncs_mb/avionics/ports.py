@@ -9,6 +9,7 @@ apply (:class:`ActuatorOutput`). All vectors are SI and carry their frame in the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,6 +51,10 @@ class Truth:
       ``target`` (by spacecraft name), filled only at the instants a block needs them.
     - ``docking``: each docking link's indicators by link name, (state: 0 free, 1 captured, 2
       latched; failed: 1.0 when the link's latest event is a failed capture and it is still free, else 0.0).
+    - ``flight``: the flight parameters of this instant (a one-sample
+      :class:`ggncs_mb.environment.flight.FlightParameters`, from the same function and settings as
+      the flight output channels), filled only where the run has an atmosphere and a block due now
+      reads them (an air-data sensor); else None.
     """
 
     t: float
@@ -67,6 +72,7 @@ class Truth:
     mass: float = 0.0
     targets: dict[str, TargetTruth] = field(default_factory=dict)
     docking: dict[str, tuple[float, float]] = field(default_factory=dict)
+    flight: Any = None
 
 
 @dataclass(frozen=True)

@@ -777,3 +777,90 @@ class DockingStatus:
         if indicators is None:
             return _invalid(truth.t, self.WIDTH)
         return Measurement(t=truth.t, value=np.array(indicators, dtype=float))
+
+
+# --------------------------------------------------------------------------------------------------
+# Air data
+# --------------------------------------------------------------------------------------------------
+
+
+class AirData:
+    """Air data: the flight parameters the GNC may read. Output (9): [geodetic altitude (m), Mach
+    number, dynamic pressure (Pa), air-relative speed (m/s), flight-path angle (rad), angle of attack
+    (rad), sideslip (rad), bank angle (rad), load factor], the order of :attr:`QUANTITIES`.
+
+    The true values are ``truth.flight``, the one-sample flight parameters of
+    :func:`ggncs_mb.environment.flight.flight_parameters` that the run computes once per instant with
+    the settings of the flight output channels (conventions in that module: velocity relative to the
+    co-rotating air, angles of Stevens & Lewis, load factor |f| / g0 of the non-gravitational specific
+    force). The sensor never computes them itself.
+
+    Errors (all zero by default, then the output is the truth exactly): per quantity a constant
+    ``bias`` and white Gaussian ``noise`` (std), each a 9-vector (or a scalar for all), and for the
+    Mach number and the dynamic pressure a proportional part ``mach_noise_fraction``,
+    ``dynamic_pressure_noise_fraction`` (std as a fraction of the true value, added in quadrature).
+    No output (``valid=False``) below ``min_dynamic_pressure`` (Pa) or without an atmosphere.
+
+    What it models: a flush air-data system (FADS: pressure ports on the forebody, the Shuttle's
+    SEADS, Mars Science Laboratory's MEADS) solving its pressures for alpha, beta, q and Mach, with an
+    inertial navigation supplying altitude, flight-path and bank angles and the load factor, as one
+    error budget per quantity. Its accuracy is stated as errors of that form: MEADS was designed to
+    give alpha and beta within 0.5 deg and q within 2 % above 850 Pa (the requirement as Karlgaard et
+    al. report it, "Mars Science Laboratory Entry Atmospheric Data System Trajectory and Atmosphere
+    Reconstruction", J. Spacecraft and Rockets 51(4), 2014), hence the proportional q error and the
+    dynamic-pressure floor below which the port pressures are too small to solve. Left out: the
+    pressure model itself (port geometry, Newtonian or CFD calibration, transducer thermal drift),
+    errors correlated between quantities or in time (a bank angle from a drifting INS), the lag of
+    the pneumatic lines. The bank angle of a vertical relative velocity is NaN (and the output valid).
+    """
+
+    QUANTITIES = ("altitude", "mach", "dynamic_pressure", "airspeed", "flight_path_angle", "angle_of_attack",
+                  "sideslip", "bank_angle", "load_factor")
+    WIDTH = 9
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        name: str = "air_data",
+        *,
+        noise: ArrayLike = 0.0,
+        bias: ArrayLike = 0.0,
+        mach_noise_fraction: float = 0.0,
+        dynamic_pressure_noise_fraction: float = 0.0,
+        min_dynamic_pressure: float = 0.0,
+    ) -> None:
+        self.name = str(name)
+        self._rng = rng
+        self._noise = np.broadcast_to(np.asarray(noise, dtype=float), (self.WIDTH,)).copy()
+        self._bias = np.broadcast_to(np.asarray(bias, dtype=float), (self.WIDTH,)).copy()
+        if not np.all(np.isfinite(self._noise)) or np.any(self._noise < 0.0):
+            raise ValueError(f"noise must be finite and >= 0, got {self._noise}")
+        if not np.all(np.isfinite(self._bias)):
+            raise ValueError(f"bias must be finite, got {self._bias}")
+        self._fraction = np.zeros(self.WIDTH)
+        self._fraction[1] = _nonnegative(mach_noise_fraction, "mach_noise_fraction")
+        self._fraction[2] = _nonnegative(dynamic_pressure_noise_fraction, "dynamic_pressure_noise_fraction")
+        self._min_q = _nonnegative(min_dynamic_pressure, "min_dynamic_pressure")
+        self._noisy = bool(np.any(self._noise) or np.any(self._fraction))
+        self.uses_flight = True  # the run fills truth.flight at its sampling instants
+
+    def true_value(self, truth: Truth) -> FloatArray | None:
+        """The 9 true quantities of ``truth.flight`` (None without it)."""
+        flight = truth.flight
+        if flight is None:
+            return None
+        return np.array([float(np.asarray(getattr(flight, q)).ravel()[0]) for q in self.QUANTITIES])
+
+    def measure(self, truth: Truth) -> Measurement:
+        """The measured quantities at ``truth.t``, or NaNs with ``valid=False``."""
+        value = self.true_value(truth)
+        if value is None or not value[2] >= self._min_q:
+            return _invalid(truth.t, self.WIDTH)
+        true = value.copy()
+        value = value + self._bias
+        if self._noisy:
+            sigma = np.hypot(self._noise, self._fraction * np.abs(true))
+            value = value + sigma * self._rng.standard_normal(self.WIDTH)
+        if math.isfinite(value[7]) and (self._noisy or self._bias[7]):
+            value[7] = math.remainder(value[7], 2.0 * math.pi)  # the bank angle stays in [-pi, pi]
+        return Measurement(t=truth.t, value=value)

@@ -13,25 +13,35 @@ The drag force is F_I = -q CDS v_rel / |v_rel| with q = rho |v_rel|^2 / 2 and v_
 to the (co-rotating) atmosphere, at the body's centre of mass.
 
 Triggers (each parachute has one): ``mach_below``, ``dynamic_pressure_below`` (Pa), ``altitude_below``
-(m, geodetic), ``at_s`` (run time), or ``after`` another parachute's event (``trigger``,
-``inflated``, ``disreef``, ``release``) plus ``delay_s``. A release (optional) is ``at_s`` or after an
-event plus a delay, the parachute's own included. The state-based triggers are tested on the true state
+(m, geodetic), ``at_s`` (run time), ``after`` another parachute's event (``trigger``, ``inflated``,
+``disreef``, ``release``) plus ``delay_s``, or ``mode``: the mission manager's deploy command, the GNC
+of the spacecraft switching into that mission mode (``mission``, the GNC's mission manager, is set
+when the run is built; its ``log`` of (t, from, to) switches is read). A release (optional) is ``at_s``
+or after an event plus a delay, the parachute's own included.
+
+State triggers are levels, not crossings: mach_below, dynamic_pressure_below and altitude_below fire
+at the first update at which their condition holds, t = 0 included, so a run that starts below the
+threshold deploys at its first update (``ggncs check`` warns of it:
+:func:`ggncs_mb.scenario.parachute_schema.start_trigger_warnings`). They are tested on the true state
 at the load's update instants, so one fires within one ``update_interval`` after its crossing (its
-event time is that update instant); the timed triggers and releases, the end of an inflation and the
-disreefs happen at their exact times (the events say so), their areas are applied from the next
-update on. Events: dicts ``time_s``, ``kind`` (``parachute_trigger``, ``parachute_inflated``,
-``parachute_disreef``, ``parachute_release``), ``parachute`` and ``stage``, in ``Results.events``.
+event time is that update instant). The timed triggers and releases, the mode trigger (its event
+time is the switch instant, the GNC's cycle: the GNC's ``delay_s`` and a pyrotechnic chain's latency
+are not added), the end of an inflation and the disreefs happen at their exact times (the events say
+so); their areas are applied from the next update on (the loads update before the avionics at an
+instant, so a mode switch is seen at the parachute's next update). Events: dicts ``time_s``, ``kind``
+(``parachute_trigger``, ``parachute_inflated``, ``parachute_disreef``, ``parachute_release``),
+``parachute`` and ``stage``, in ``Results.events``.
 
 Left out: the canopy's moment on the payload (the force acts at the centre of mass: no riser
 geometry, no moment), its mass and added mass, the canopy as a separate body (issue 13 item 5),
 the snatch load and the inflation's force overshoot beyond the law, a drag coefficient that changes
-with Mach or porosity, winds other than co-rotation, and the mission manager's deploy command (not
-wired yet; use ``at_s`` or ``after``).
+with Mach or porosity, winds other than co-rotation, and a release on a mission mode (the deploy
+command is a trigger only).
 
 Why here and not in ``avionics/``: the parachute is a load of the air on the true state, evaluated and
 held like the other environment loads (the same update instants, the same accelerometer sum); the
-avionics' event machinery acts on estimated quantities and the GNC's modes, which a deploy command
-would reach through a trigger kind of its own. The hold is a Python callback at each update, about
+avionics' event machinery acts on estimated quantities and the GNC's modes, which the deploy command
+reaches through a trigger kind of its own (``mode``). The hold is a Python callback at each update, about
 44 us per evaluation (measured: a geodetic conversion and an atmosphere state). It matters during an
 inflation: 1000 kg at 150 m/s at 5 km under a 300 m^2 main (n = 2, t_f = 2 s) reaches 17.1 m/s at the
 end of the inflation with a 0.05 s interval and 17.3 m/s with 0.025 s (2.2 % and 0.9 % below a
@@ -43,6 +53,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,12 +71,13 @@ STATE_CODES = {"stowed": 0.0, "inflating": 1.0, "inflated": 2.0, "released": 3.0
 class Condition:
     """When something happens: ``kind`` one of mach_below, dynamic_pressure_below, altitude_below
     (``value`` the threshold, SI), at_s (``value`` the run time), after (``parachute``'s ``event`` plus
-    ``value`` seconds)."""
+    ``value`` seconds), mode (the GNC switching into mission mode ``mode``; ``value`` 0)."""
 
     kind: str
     value: float
     parachute: str | None = None
     event: str | None = None
+    mode: str | None = None
 
 
 @dataclass(frozen=True)
@@ -115,6 +127,9 @@ class ParachuteLoad:
     update_interval: float = 0.05
     name: str = "parachutes"
     events: list[dict[str, object]] = field(default_factory=list)
+    # the spacecraft's mission manager (anything with a ``log`` of (t, from_mode, to_mode)), for the
+    # mode triggers; None: no GNC, and a mode trigger never fires (``ggncs check`` refuses it)
+    mission: Any = None
 
     def __post_init__(self) -> None:
         self._status = {p.name: _Status() for p in self.parachutes}
@@ -138,6 +153,10 @@ class ParachuteLoad:
         """The time ``condition`` holds from if it holds at t, else None."""
         if condition.kind == "at_s":
             return condition.value if t >= condition.value - 1e-9 else None
+        if condition.kind == "mode":
+            log = self.mission.log if self.mission is not None else []
+            t_switch = next((time for time, _, to in log if to == condition.mode), None)
+            return t_switch if t_switch is not None and t >= t_switch - 1e-9 else None
         if condition.kind == "after":
             t_event = self._event_time(condition.parachute, condition.event)
             if t_event is None or t < t_event + condition.value - 1e-9:

@@ -14,6 +14,7 @@ from ..avionics.ports import TargetTruth, Truth
 from ..avionics.relative_navigation import relative_state_L
 from ..avionics.sensors import (
     Accelerometer,
+    AirData,
     DockingStatus,
     GpsReceiver,
     Gyro,
@@ -43,6 +44,8 @@ _SENSOR_CHANNELS = {
                                                        "not measured) of the target"),
     RelativeGps: (6, "m, m/s", "I", "measured position and velocity of the target from the spacecraft"),
     DockingStatus: (2, "-", "", "docking indicators: link state (0 free, 1 captured, 2 latched), failed capture"),
+    AirData: (9, "m, -, Pa, m/s, rad, rad, rad, rad, -", "", "measured air data: altitude, Mach, dynamic pressure, "
+              "airspeed, flight-path angle, angle of attack, sideslip, bank angle, load factor"),
 }
 
 
@@ -66,10 +69,30 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
         field_I = ctx.C_FI.T @ probe.magnetic_field.field_F(ctx.C_FI @ state.r_I, ctx.decimal_year)
     force_I = non_gravitational_force_I(sc)
     speeds = sc.build.wheel_speeds(built.mbs, ctx.t)
+    specific_force_B = state.C_IB.T @ force_I / sc.total_mass
+    flight = None
+    if probe is not None and probe.atmosphere is not None and sc.avionics.flight_needed(ctx.t):
+        flight = flight_truth(built, sc, ctx.t, state, specific_force_B)
     return Truth(ctx.t, state.r_I, state.v_I, matrix_to_quat(state.C_IB), state.C_IB, state.omega_B,
-                 state.C_IB.T @ force_I / sc.total_mass, sun_I, illumination, field_I,
+                 specific_force_B, sun_I, illumination, field_I,
                  built.planet.equatorial_radius, speeds, sc.total_mass, target_truths(built, sc, ctx.t),
-                 docking_indicators(built))
+                 docking_indicators(built), flight)
+
+
+def flight_truth(built, sc, t: float, state: BodyState, specific_force_B: FloatArray):
+    """The flight parameters of spacecraft ``sc`` now (one sample), by the output channels' own
+    :meth:`ggncs_mb.outputs.environment.FlightOutputs.parameters` with the same settings (its vehicle's
+    reference length and nose radius): the truth of an air-data sensor. About 0.3 ms a call (one
+    sample of :func:`ggncs_mb.environment.flight.flight_parameters`), made only at the instants an
+    air-data sensor samples."""
+    from .environment import FlightOutputs  # it imports this module
+
+    flight = getattr(sc, "_flight_truth", None)
+    if flight is None:
+        flight = FlightOutputs.of(built, sc)
+        sc._flight_truth = flight
+    return flight.parameters(np.array([t]), state.r_I[None], state.v_I[None], state.C_IB[None],
+                             np.asarray(specific_force_B, dtype=float)[None])
 
 
 def non_gravitational_force_I(sc) -> FloatArray:

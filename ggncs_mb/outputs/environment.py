@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..environment.flight import flight_parameters, gas_of
+from ..environment.flight import FlightParameters, flight_parameters, gas_of
 from ..environment.perturbations import BodyState, EnvironmentContext
 from ..environment.probe import EnvironmentProbe
 from ..frames.geodetic import cartesian_to_geodetic
@@ -123,20 +123,30 @@ class FlightOutputs:
         force_B = state.C_IB.T @ non_gravitational_force_I(self.sc)
         return mbs.systemData.GetTime(), state.r_I, state.v_I, state.C_IB, force_B / self.sc.total_mass
 
-    def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
-        t = np.array([c[0] for c in captures])
+    def parameters(self, t: FloatArray, r_I: FloatArray, v_I: FloatArray, C_IB: FloatArray,
+                   specific_force_B: FloatArray) -> FlightParameters:
+        """The flight parameters of K instants t (s) of this spacecraft's states (r_I, v_I (K, 3) in
+        m, m/s; C_IB (K, 3, 3); specific_force_B (K, 3) in N/kg): the one call both the output channels
+        and the avionics' truth (:func:`ggncs_mb.outputs.avionics.make_truth`, for an air-data
+        sensor) make, so they agree to rounding at the same instant (the load factor: with the
+        specific force each passes; the truth's is the accelerometer's, before the actuators' new output)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
         if getattr(self.atmosphere, "time_dependent", False):
             utc = np.array([EnvironmentContext(tk, self.epoch, self.planet, self.rotation, None).utc for tk in t])
         else:
             utc = None
         planet = self.planet
-        flight = flight_parameters(np.array([c[1] for c in captures]), np.array([c[2] for c in captures]),
-                                   np.array([c[3] for c in captures]), self.rotation.C_FI(t).reshape(-1, 3, 3),
-                                   rotation_rate=planet.rotation_rate, equatorial_radius=planet.equatorial_radius,
-                                   flattening=planet.flattening, atmosphere=self.atmosphere, utc=utc,
-                                   gas=gas_of(planet.name), corotating=self.corotating,
-                                   reference_length=self.reference_length, nose_radius=self.nose_radius,
-                                   specific_force_B=np.array([c[4] for c in captures]))
+        return flight_parameters(r_I, v_I, C_IB, self.rotation.C_FI(t).reshape(-1, 3, 3),
+                                 rotation_rate=planet.rotation_rate, equatorial_radius=planet.equatorial_radius,
+                                 flattening=planet.flattening, atmosphere=self.atmosphere, utc=utc,
+                                 gas=gas_of(planet.name), corotating=self.corotating,
+                                 reference_length=self.reference_length, nose_radius=self.nose_radius,
+                                 specific_force_B=specific_force_B)
+
+    def derive(self, captures: list[tuple]) -> dict[str, FloatArray]:
+        flight = self.parameters(np.array([c[0] for c in captures]), np.array([c[1] for c in captures]),
+                                 np.array([c[2] for c in captures]), np.array([c[3] for c in captures]),
+                                 np.array([c[4] for c in captures]))
         out = {}
         for name, attribute in FLIGHT_CHANNELS.items():
             values = np.asarray(getattr(flight, attribute), dtype=float)

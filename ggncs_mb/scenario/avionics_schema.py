@@ -5,6 +5,7 @@ each field; ``*_si`` helpers convert. Layout::
 
     [[vehicles.NAME.sensors]]     type = gyro | star_tracker | sun_sensor | magnetometer | gps | accelerometer
                                          | relative_range_bearing | relative_gps (these name a target spacecraft)
+                                         | docking_status | air_data
     [[vehicles.NAME.actuators]]   type = torquer | reaction_wheels | magnetorquers | thrusters
     [spacecraft.gnc]              rate, delay, navigation, modes and events, control, or a user's class
 
@@ -145,11 +146,63 @@ class DockingStatusSection(SensorBase):
     link: str = Field(description="name of a [[links]] docking link (its name, or 'CHASER_TARGET')")
 
 
+class AirDataBiasSection(Section):
+    """A constant bias per air-data quantity, in the unit its name gives."""
+
+    altitude_m: float = 0.0
+    mach: float = 0.0
+    dynamic_pressure_pa: float = 0.0
+    airspeed_m_s: float = 0.0
+    flight_path_angle_deg: float = 0.0
+    angle_of_attack_deg: float = 0.0
+    sideslip_deg: float = 0.0
+    bank_angle_deg: float = 0.0
+    load_factor: float = 0.0
+
+    def si(self) -> np.ndarray:
+        """The 9 values in SI, in the sensor's output order (angles in rad)."""
+        return np.array([self.altitude_m, self.mach, self.dynamic_pressure_pa, self.airspeed_m_s,
+                         math.radians(self.flight_path_angle_deg), math.radians(self.angle_of_attack_deg),
+                         math.radians(self.sideslip_deg), math.radians(self.bank_angle_deg), self.load_factor])
+
+
+_SIGMA = Field(0.0, ge=0.0)
+
+
+class AirDataNoiseSection(AirDataBiasSection):
+    """White noise per air-data quantity: 1 sigma, in the unit its name gives."""
+
+    altitude_m: float = _SIGMA
+    mach: float = _SIGMA
+    dynamic_pressure_pa: float = _SIGMA
+    airspeed_m_s: float = _SIGMA
+    flight_path_angle_deg: float = _SIGMA
+    angle_of_attack_deg: float = _SIGMA
+    sideslip_deg: float = _SIGMA
+    bank_angle_deg: float = _SIGMA
+    load_factor: float = _SIGMA
+
+
+class AirDataSection(SensorBase):
+    """Air data (a flush air-data system with its navigation): altitude, Mach, dynamic pressure,
+    airspeed, flight-path angle, angle of attack, sideslip, bank angle, load factor, from the run's
+    flight parameters (needs an atmosphere), with a bias and white noise per quantity."""
+
+    type: Literal["air_data"]
+    noise: AirDataNoiseSection = Field(AirDataNoiseSection(), description="1 sigma per quantity, white")
+    bias: AirDataBiasSection = Field(AirDataBiasSection(), description="constant, per quantity")
+    mach_noise_fraction: float = Field(0.0, ge=0.0, description="1 sigma as a fraction of the Mach number, "
+                                                                "added in quadrature to noise.mach")
+    dynamic_pressure_noise_fraction: float = Field(0.0, ge=0.0, description="1 sigma as a fraction of q, added in "
+                                                                            "quadrature to noise.dynamic_pressure_pa")
+    min_dynamic_pressure_pa: float = Field(0.0, ge=0.0, description="no output below this dynamic pressure")
+
+
 RELATIVE_SENSOR_TYPES = ("relative_range_bearing", "relative_gps")
 
 SensorSection = Annotated[GyroSection | StarTrackerSection | SunSensorSection | MagnetometerSection | GpsSection
                           | AccelerometerSection | RelativeRangeBearingSection | RelativeGpsSection
-                          | DockingStatusSection, Field(discriminator="type")]
+                          | DockingStatusSection | AirDataSection, Field(discriminator="type")]
 
 
 class ActuatorBase(Section):
@@ -282,6 +335,8 @@ class NavigationSection(Section):
     relative_filter: RelativeFilterSection = RelativeFilterSection()
     docking_status: str | None = Field(None, description="a docking_status sensor's name: its indicators are the "
                                                           "events' docking_state and docking_failed")
+    air_data: str | None = Field(None, description="an air_data sensor's name: its newest measurement gives the "
+                                                   "events' mach, altitude_m and dynamic_pressure_pa")
 
 
 class TranslationModeSection(Section):
@@ -351,7 +406,8 @@ class EventSection(Section):
     at_s: float | None = Field(None, ge=0.0)
     quantity: Literal["mode_time_s", "attitude_error_deg", "rate_deg_s", "wheel_momentum_N_m_s", "range_m",
                       "range_rate_m_s", "relative_speed_m_s", "position_error_m", "velocity_error_m_s",
-                      "phase_complete", "docking_state", "docking_failed"] | None = None
+                      "phase_complete", "docking_state", "docking_failed", "mach", "altitude_m",
+                      "dynamic_pressure_pa"] | None = None
     below: float | None = None
     above: float | None = None
     hold_s: float = Field(0.0, ge=0.0)

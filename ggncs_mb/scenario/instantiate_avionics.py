@@ -48,6 +48,7 @@ from ..avionics.relative_navigation import (
 )
 from ..avionics.sensors import (
     Accelerometer,
+    AirData,
     DockingStatus,
     GpsReceiver,
     Gyro,
@@ -84,6 +85,11 @@ def make_sensor(section: Any, rng: np.random.Generator, com_G: np.ndarray | None
         return make_relative_sensor(section, rng, com_G)
     if kind == "docking_status":
         return DockingStatus(section.name, link=section.link)
+    if kind == "air_data":
+        return AirData(rng, section.name, noise=section.noise.si(), bias=section.bias.si(),
+                       mach_noise_fraction=section.mach_noise_fraction,
+                       dynamic_pressure_noise_fraction=section.dynamic_pressure_noise_fraction,
+                       min_dynamic_pressure=section.min_dynamic_pressure_pa)
     if kind == "gyro":
         return Gyro(rng, section.name, bias=np.asarray(section.bias_deg_h) * DEG_PER_HOUR,
                     angle_random_walk=math.radians(section.angle_random_walk_deg_rt_h) / 60.0,
@@ -253,7 +259,7 @@ def make_gnc(gnc: GncSection, config: GncConfig, vehicle: VehicleDefinition, bas
     relative = make_relative_navigation(gnc, sensors, config, gravity, com_G)
     return LibraryGnc(config, attitude, modes, mission, controller, orbit, nav.accelerometer, nav.magnetometer,
                       dumping, relative_navigation=relative, translation=make_translation(gnc, config),
-                      docking_status=nav.docking_status)
+                      docking_status=nav.docking_status, air_data=nav.air_data)
 
 
 def make_relative_sensor(section: Any, rng: np.random.Generator, com_G: np.ndarray | None) -> Any:

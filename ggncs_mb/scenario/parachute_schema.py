@@ -12,6 +12,7 @@ from __future__ import annotations
 from itertools import pairwise
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Field, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
@@ -29,13 +30,17 @@ class AfterEventSection(Section):
 
 
 class TriggerSection(Section):
-    """When the parachute deploys: exactly one condition."""
+    """When the parachute deploys: exactly one condition. The state conditions (mach_below,
+    dynamic_pressure_below_pa, altitude_below_m) fire whenever they hold at an update, the start
+    included: a run starting below the threshold deploys at once (``ggncs check`` warns)."""
 
     mach_below: float | None = Field(None, gt=0.0, description="the Mach number falls below this")
     dynamic_pressure_below_pa: float | None = Field(None, gt=0.0, description="q = rho V^2 / 2 falls below this")
     altitude_below_m: float | None = Field(None, description="the geodetic altitude falls below this")
     at_s: float | None = Field(None, ge=0.0, description="at this run time")
     after: AfterEventSection | None = Field(None, description="after an event of a parachute plus a delay")
+    mode: str | None = Field(None, min_length=1, description="the mission manager's deploy command: when the "
+                                                             "spacecraft's GNC switches into this mission mode")
 
     @model_validator(mode="after")
     def _exactly_one(self) -> TriggerSection:
@@ -43,12 +48,14 @@ class TriggerSection(Section):
         if len(given) != 1:
             raise PydanticCustomError(
                 "parachute_trigger", "expected exactly one of mach_below, dynamic_pressure_below_pa, "
-                "altitude_below_m, at_s, after; got {given}", {"given": ", ".join(given) or "none"})
+                "altitude_below_m, at_s, after, mode; got {given}", {"given": ", ".join(given) or "none"})
         return self
 
     def condition(self):
         from ..environment.parachute import Condition
 
+        if self.mode is not None:
+            return Condition("mode", 0.0, mode=self.mode)
         if self.after is not None:
             return Condition("after", self.after.delay_s, self.after.parachute, self.after.event)
         for field, kind in (("mach_below", "mach_below"), ("dynamic_pressure_below_pa", "dynamic_pressure_below"),
@@ -152,3 +159,78 @@ def parachute_problems(parachutes: list[ParachuteSection]) -> None:
                                           "never fire", {"names": ", ".join(sorted(seen))})
             seen.add(name)
             name = waits[name]
+
+
+STATE_TRIGGERS = (("mach_below", "mach", ""), ("dynamic_pressure_below_pa", "dynamic_pressure", " Pa"),
+                  ("altitude_below_m", "altitude", " m"))
+
+
+def mode_trigger_problems(scenario) -> list[str]:
+    """Every parachute trigger on a mission mode against each spacecraft built from its vehicle: it
+    needs a library GNC with that mode and an event switching into it (the initial mode is never
+    switched into, so it would never fire)."""
+    problems = []
+    for k, sc in enumerate(scenario.spacecraft):
+        try:
+            vehicle = scenario.vehicle_of(sc)
+        except Exception:  # an unknown vehicle or a bad override: reported by their own checks
+            continue
+        table = (f"vehicles.{sc.vehicle}" if sc.vehicle is not None and not sc.vehicle_overrides
+                 else f"spacecraft[{k}].vehicle_overrides" if sc.vehicle_overrides else f"spacecraft[{k}]")
+        for j, chute in enumerate(vehicle.parachutes):
+            mode = chute.trigger.mode
+            if mode is None:
+                continue
+            where = f"{table}.parachutes[{j}].trigger.mode"
+            gnc = sc.gnc
+            if gnc is None or gnc.custom_class is not None:
+                problems.append(f"{where}: spacecraft {sc.name!r} has no library GNC whose mission modes switch "
+                                f"(the deploy command of mode {mode!r} needs one)")
+            elif mode not in [m.name for m in gnc.modes]:
+                problems.append(f"{where}: {mode!r} is not one of the GNC modes of {sc.name!r} "
+                                f"({', '.join(m.name for m in gnc.modes)})")
+            elif not any(e.to_mode == mode for e in gnc.events):
+                problems.append(f"{where}: no event of {sc.name!r} switches to {mode!r}, so it can never fire")
+    return problems
+
+
+def start_trigger_warnings(scenario) -> list[str]:
+    """A note for each state trigger the start of a spacecraft already satisfies (it deploys at the
+    first update, t = 0): 'field: why'. The start's Mach number, dynamic pressure and altitude are
+    the flight parameters of the initial state at the epoch (the planet's rotation, the scenario's
+    atmosphere)."""
+    from ..environment.flight import flight_parameters, gas_of
+    from ..environment.perturbations import EnvironmentContext
+    from ..frames.quaternion import quat_to_matrix
+    from .instantiate import make_atmosphere, make_epoch, make_planet, make_planet_rotation
+
+    if scenario.environment.atmosphere.model == "none":
+        return []
+    notes = []
+    atmosphere = planet = rotation = None
+    for k, sc in enumerate(scenario.spacecraft):
+        vehicle = scenario.vehicle_of(sc)
+        triggers = [(j, p, field, attribute, unit) for j, p in enumerate(vehicle.parachutes)
+                    for field, attribute, unit in STATE_TRIGGERS if getattr(p.trigger, field) is not None]
+        if not triggers:
+            continue
+        if atmosphere is None:
+            atmosphere, planet = make_atmosphere(scenario, scenario.base_dir), make_planet(scenario)
+            epoch = make_epoch(scenario)
+            rotation = make_planet_rotation(scenario, epoch)
+        r_I, v_I, q_IB, _ = scenario.initial_state(sc, planet.gm)
+        utc = (np.array([EnvironmentContext(0.0, epoch, planet, rotation, None).utc])
+               if getattr(atmosphere, "time_dependent", False) else None)
+        flight = flight_parameters(r_I, v_I, quat_to_matrix(q_IB), np.asarray(rotation.C_FI(0.0)).reshape(3, 3),
+                                   rotation_rate=planet.rotation_rate, equatorial_radius=planet.equatorial_radius,
+                                   flattening=planet.flattening, atmosphere=atmosphere, utc=utc,
+                                   gas=gas_of(planet.name), corotating=scenario.environment.atmosphere.corotating)
+        table = f"vehicles.{sc.vehicle}" if sc.vehicle is not None else f"spacecraft[{k}]"
+        for j, chute, field, attribute, unit in triggers:
+            value = float(np.asarray(getattr(flight, attribute)).ravel()[0])
+            threshold = getattr(chute.trigger, field)
+            if value < threshold:
+                notes.append(f"{table}.parachutes[{j}].trigger.{field}: spacecraft {sc.name!r} starts at "
+                             f"{attribute.replace('_', ' ')} {value:.6g}{unit}, already below {threshold:g}{unit}: "
+                             f"'{chute.name}' deploys at the first update (t = 0)")
+    return notes

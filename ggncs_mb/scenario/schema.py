@@ -37,7 +37,7 @@ from ..frames.time import TimeScaleError, parse_utc
 from .aero_schema import AerodynamicsSection
 from .avionics_schema import ActuatorSection, GncSection, SensorSection, relative_problems
 from .docking_schema import DockingLinkSection, DockingPortSection
-from .parachute_schema import ParachuteSection, parachute_problems
+from .parachute_schema import ParachuteSection, mode_trigger_problems, parachute_problems
 from .schema_base import NAME_PATTERN, OrientationSection, Position_m, Section, Vector3
 from .stop_schema import StopSection, stop_problems
 
@@ -985,11 +985,15 @@ class Scenario(Section):
         problems += _update_instant_problems(self, self.simulation.duration_s)
         problems += _link_problems(self)
         problems += stop_problems(self)
+        problems += mode_trigger_problems(self)
         for table, vehicle in self.vehicle_tables():
             for k, sensor in enumerate(vehicle.sensors):
                 if sensor.type == "magnetometer" and self.environment.magnetic_field.model == "none":
                     problems.append(f"{table}.sensors[{k}]: a magnetometer needs "
                                     "environment.magnetic_field (dipole or igrf)")
+                if sensor.type == "air_data" and self.environment.atmosphere.model == "none":
+                    problems.append(f"{table}.sensors[{k}]: an air_data sensor needs environment.atmosphere "
+                                    "(its flight parameters are relative to the air)")
         for k, sc in enumerate(self.spacecraft):
             if sc.gnc is not None and (sc.vehicle is None or sc.vehicle in self.vehicles) \
                     and not _overrides_fail(self, sc):
@@ -1111,7 +1115,7 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
     nav = gnc.navigation
     wanted = [("star_tracker", nav.star_tracker), ("gyro", nav.gyro), ("gps", nav.gps),
               ("accelerometer", nav.accelerometer), ("magnetometer", nav.magnetometer),
-              ("docking_status", nav.docking_status)]
+              ("docking_status", nav.docking_status), ("air_data", nav.air_data)]
     for kind, name in wanted:
         if name is None:
             continue
@@ -1124,6 +1128,10 @@ def _gnc_problems(where: str, gnc: GncSection, vehicle: VehicleDefinition, env: 
     if docking_events and nav.docking_status is None:
         problems.append(f"{where}.navigation.docking_status: events on {', '.join(docking_events)} need a "
                         "docking_status sensor named here")
+    air_events = sorted({e.quantity for e in gnc.events if e.quantity in ("mach", "altitude_m", "dynamic_pressure_pa")})
+    if air_events and nav.air_data is None:
+        problems.append(f"{where}.navigation.air_data: events on {', '.join(air_events)} need an air_data sensor "
+                        "named here")
     actuators = {a.type for a in vehicle.actuators}
     if not actuators & {"torquer", "reaction_wheels", "thrusters"}:
         problems.append(f"{where}: the vehicle has no actuator that gives a torque (torquer, reaction_wheels or "
