@@ -225,7 +225,8 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
         errors = [name for name, value in sensor.model_dump(exclude={
             "type", "name", "rate_hz", "delay_s", "orientation", "bias_correlation_time_s", "target", "position_G_m",
             "target_point_m", "field_of_view_deg", "min_range_m", "max_range_m", "range_rate", "link"}).items()
-                  if value not in (0.0, None, [0.0] * 2, [0.0] * 3, [0.0] * 6)]
+                  if value not in (0.0, None, [0.0] * 2, [0.0] * 3, [0.0] * 6)
+                  and not (isinstance(value, dict) and not any(value.values()))]  # air data's noise, bias
         target = getattr(sensor, "target", None) or getattr(sensor, "link", None)
         lines.append(f"    sensor {sensor.name!r}: {sensor.type} at {sensor.rate_hz:g} Hz"
                      + (f" on {target!r}" if target else "")

@@ -125,15 +125,18 @@ def entry_with_deploy(**gnc_changes) -> dict:
     """A 500 kg cannonball (1 m^2, CD 2.2) 30 km above the Earth's north pole diving at 1.5 km/s (and
     0.2 km/s sideways) through an isothermal exponential atmosphere (1.225 kg/m^3, H = 7.2 km, at rest),
     its drag held 0.05 s; ideal star tracker, gyro and air data at 10 Hz, a 10 Hz library GNC holding
-    the inertial attitude with modes 'entry' and 'descent', an event switching to 'descent' when the
-    air data's Mach falls below 2.1, and a 5 m^2 drogue (linear, 0.5 s) deployed on entering
-    'descent'. Outputs every 0.1 s, on the GNC's cycles."""
+    the inertial attitude with modes 'entry', 'descent', 'slow' and 'low', events switching to
+    'descent' when the air data's Mach falls below 2.1, from there to 'slow' below 8 kPa of dynamic
+    pressure and from there to 'low' below 18.5 km, and a 5 m^2 drogue (linear, 0.5 s) deployed on
+    entering 'descent'. Outputs every 0.1 s, on the GNC's cycles, for 14 s."""
     sensors = [{"type": "star_tracker", "name": "st", "rate_hz": 10.0},
                {"type": "gyro", "name": "gyro", "rate_hz": 10.0},
                {"type": "air_data", "name": "fads", "rate_hz": 10.0}]
     gnc = {"rate_hz": 10.0, "navigation": {"star_tracker": "st", "gyro": "gyro", "air_data": "fads"},
-           "modes": [{"name": "entry", "guidance": "inertial"}, {"name": "descent", "guidance": "inertial"}],
-           "events": [{"to_mode": "descent", "quantity": "mach", "below": 2.1}],
+           "modes": [{"name": m, "guidance": "inertial"} for m in ("entry", "descent", "slow", "low")],
+           "events": [{"to_mode": "descent", "quantity": "mach", "below": 2.1},
+                      {"to_mode": "slow", "quantity": "dynamic_pressure_pa", "below": 8000.0, "from_mode": "descent"},
+                      {"to_mode": "low", "quantity": "altitude_m", "below": 18500.0, "from_mode": "slow"}],
            "control": {"natural_frequency_hz": 0.5}, **gnc_changes}
     return scenario_dict(
         environment={"gravity": {"model": "point_mass"}, "atmosphere": {**ATMOSPHERE, "scale_height_km": 7.2}},
@@ -145,7 +148,7 @@ def entry_with_deploy(**gnc_changes) -> dict:
         spacecraft=[{"name": "lander", "vehicle": "bus",
                      "orbit": {"type": "cartesian", "position_km": [0.3, 0.0, POLAR_KM + 30.0],
                                "velocity_km_s": [0.2, 0.0, -1.5]}, "gnc": gnc}],
-        simulation={"duration_s": 12.0, "output_step_s": 0.1})
+        simulation={"duration_s": 14.0, "output_step_s": 0.1})
 
 
 @pytest.fixture(scope="module")
@@ -180,7 +183,7 @@ def test_mode_switch_on_mach_deploys_the_drogue_at_the_crossing(deploy_run):
     assert k > 0
     t_cross = t[k - 1] + (2.1 - mach[k - 1]) * (t[k] - t[k - 1]) / (mach[k] - mach[k - 1])
     log = built.spacecraft[0].avionics.gnc.mission.log
-    assert [(round(time, 9), a, b) for time, a, b in log] == [(round(t[k], 9), "entry", "descent")]
+    assert (round(log[0][0], 9), *log[0][1:]) == (round(t[k], 9), "entry", "descent")
     assert t_cross <= log[0][0] < t_cross + 0.1
     events = {e["kind"]: e["time_s"] for e in run_events(built)}
     assert events["parachute_trigger"] == pytest.approx(t[k], abs=1e-9)
@@ -189,7 +192,30 @@ def test_mode_switch_on_mach_deploys_the_drogue_at_the_crossing(deploy_run):
     expected = np.where(t > t[k] + 1e-9, 5.0 * np.clip((t - t[k]) / 0.5, 0.0, 1.0), 0.0)
     np.testing.assert_allclose(area, expected, atol=1e-9)
     mode = rec["lander/gnc_mode"][:, 0]
-    assert np.all(mode[:k] == 0) and np.all(mode[k:] == 1)
+    assert np.all(mode[:k] == 0) and mode[k] == 1
+
+
+def test_modes_switch_on_measured_dynamic_pressure_and_altitude(deploy_run):
+    """After 'descent', the GNC switches to 'slow' at the first of its cycles (the output instants)
+    at which the recorded dynamic pressure is below 8 kPa, then to 'low' at the first at which the
+    recorded altitude is below 18.5 km: the air data's q and altitude reach the mission manager as
+    themselves (each switch between its crossing and one GNC period after it), and the recorded
+    gnc_mode channel steps 0, 1, 2, 3 at those instants."""
+    built, rec = deploy_run
+    t = rec.t
+    log = built.spacecraft[0].avionics.gnc.mission.log
+    assert [entry[1:] for entry in log] == [("entry", "descent"), ("descent", "slow"), ("slow", "low")]
+    previous = log[0][0]
+    for (time, _, _), channel, threshold in zip(log[1:], ("dynamic_pressure", "altitude"), (8000.0, 18500.0),
+                                                strict=True):
+        value = rec[f"lander/{channel}"][:, 0]
+        k = int(np.argmax((t >= previous - 1e-9) & (value < threshold)))
+        assert time == pytest.approx(t[k], abs=1e-9) and value[k - 1] >= threshold and t[k] > previous + 0.5
+        previous = time
+    mode = rec["lander/gnc_mode"][:, 0]
+    switches = [0] + [int(np.argmax(t >= time - 1e-9)) for time, _, _ in log]
+    for index, (start, end) in enumerate(zip(switches, [*switches[1:], len(t)], strict=True)):
+        assert np.all(mode[start:end] == index)
 
 
 def _write(tmp_path, data) -> str:
@@ -212,7 +238,7 @@ def _refusals() -> list[tuple[str, dict, str, str]]:
     return [
         ("air data without an atmosphere", no_air, "vehicles.bus.sensors[2]", "needs environment.atmosphere"),
         ("mach event without air data", not_named, "spacecraft[0].gnc.navigation.air_data",
-         "events on mach need an air_data sensor"),
+         "events on altitude_m, dynamic_pressure_pa, mach need an air_data sensor named here"),
         ("air data naming a gyro", wrong_type, "spacecraft[0].gnc.navigation.air_data",
          "sensor 'gyro' is a gyro, not a air_data"),
         ("negative noise", negative, "vehicles.bus.sensors[2].noise.mach", "expected greater than or equal to 0"),

@@ -97,7 +97,7 @@ class AvionicsLoop:
 
     def flight_needed(self, t: float) -> bool:
         """Whether a sensor sampling at t reads the flight parameters (an air-data sensor): the run
-        computes them only then (about 0.3 ms)."""
+        computes them only then (about 0.4 ms)."""
         return any(getattr(item.sensor, "uses_flight", False) and is_instant(t, item.period_s)
                    for item in self.sensors)
 

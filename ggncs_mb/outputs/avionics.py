@@ -82,9 +82,10 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
 def flight_truth(built, sc, t: float, state: BodyState, specific_force_B: FloatArray):
     """The flight parameters of spacecraft ``sc`` now (one sample), by the output channels' own
     :meth:`ggncs_mb.outputs.environment.FlightOutputs.parameters` with the same settings (its vehicle's
-    reference length and nose radius): the truth of an air-data sensor. About 0.3 ms a call (one
-    sample of :func:`ggncs_mb.environment.flight.flight_parameters`), made only at the instants an
-    air-data sensor samples."""
+    reference length and nose radius): the truth of an air-data sensor. About 0.4 ms a call
+    (measured 0.43 ms on 2026-12-22, the machine shared: numpy's per-call overhead in one sample of
+    :func:`ggncs_mb.environment.flight.flight_parameters`), made only at the instants an air-data
+    sensor samples (10 Hz over a 600 s entry: about 2.6 s)."""
     from .environment import FlightOutputs  # it imports this module
 
     flight = getattr(sc, "_flight_truth", None)
