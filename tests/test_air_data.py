@@ -12,6 +12,7 @@ the mode switch and the deploy.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -94,7 +95,7 @@ def test_noise_and_bias_statistics():
     sensor = AirData(np.random.default_rng(7), "fads", noise=noise, bias=bias, mach_noise_fraction=0.01,
                      dynamic_pressure_noise_fraction=0.02)
     true = np.array([float(np.ravel(getattr(truth.flight, q))[0]) for q in AirData.QUANTITIES])
-    samples = np.array([sensor.measure(_truth(0.1 * k)).value for k in range(4000)])
+    samples = np.array([sensor.measure(dataclasses.replace(truth, t=0.1 * k)).value for k in range(4000)])
     sigma = noise.copy()
     sigma[1] = math.hypot(noise[1], 0.01 * true[1])
     sigma[2] = math.hypot(noise[2], 0.02 * true[2])
@@ -248,6 +249,11 @@ def _refusals() -> list[tuple[str, dict, str, str]]:
 @pytest.mark.parametrize(("case", "data", "field", "what"), _refusals(), ids=[r[0] for r in _refusals()])
 def test_bad_air_data_is_refused_naming_the_field(tmp_path, capsys, case, data, field, what):
     """Each is a scenario error at ``ggncs check`` (exit status 2) naming the field and what was expected."""
+    assert_refused(tmp_path, data, field, what)
+
+
+def assert_refused(tmp_path, data: dict, field: str, what: str) -> None:
+    """``data`` written as a file is a scenario error naming ``field`` with ``what``; ``ggncs check`` exits 2."""
     path = _write(tmp_path, data)
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)

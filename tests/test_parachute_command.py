@@ -14,24 +14,16 @@ import math
 import re
 
 import pytest
-import tomli_w
 
 from ggncs_mb.cli import main
 from ggncs_mb.runner import run_events
-from ggncs_mb.scenario import load_scenario, scenario_from_dict
-from ggncs_mb.scenario.loader import ScenarioError
+from ggncs_mb.scenario import scenario_from_dict
 from ggncs_mb.scenario.parachute_schema import start_trigger_warnings
 from tests.helpers import run_in_memory
-from tests.test_air_data import entry_with_deploy
+from tests.test_air_data import _write, assert_refused, entry_with_deploy
 
 B = 6356752.314245  # WGS84 polar radius
 RHO0, H, GM = 1.225, 7200.0, 3.986004415e14  # the project's Earth GM
-
-
-def _write(tmp_path, data) -> str:
-    path = tmp_path / "s.toml"
-    path.write_text(tomli_w.dumps(data))
-    return str(path)
 
 
 def _mode_refusals() -> list[tuple[str, dict, str, str]]:
@@ -58,11 +50,7 @@ def _mode_refusals() -> list[tuple[str, dict, str, str]]:
 def test_a_deploy_command_that_cannot_fire_is_refused(tmp_path, capsys, case, data, field, what):
     """A mode trigger needs a library GNC with that mode and an event switching into it (the initial
     mode is never switched into); each case is refused at ``ggncs check``, exit 2, naming the field."""
-    path = _write(tmp_path, data)
-    with pytest.raises(ScenarioError) as info:
-        load_scenario(path)
-    assert any(field in m and what in m for m in info.value.messages), info.value.messages
-    assert main(["check", path]) == 2
+    assert_refused(tmp_path, data, field, what)
 
 
 def _falling(trigger: dict, h0: float = 3000.0, v_down: float = 200.0) -> dict:

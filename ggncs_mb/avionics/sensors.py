@@ -793,7 +793,8 @@ class AirData:
     :func:`ggncs_mb.environment.flight.flight_parameters` that the run computes once per instant with
     the settings of the flight output channels (conventions in that module: velocity relative to the
     co-rotating air, angles of Stevens & Lewis, load factor |f| / g0 of the non-gravitational specific
-    force). The sensor never computes them itself.
+    force, as the accelerometer's truth has it: the held loads and the actuators' force as held up to
+    this instant, before the actuators' update at it). The sensor never computes them itself.
 
     Errors (all zero by default, then the output is the truth exactly): per quantity a constant
     ``bias`` and white Gaussian ``noise`` (std), each a 9-vector (or a scalar for all), and for the

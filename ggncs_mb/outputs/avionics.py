@@ -50,8 +50,8 @@ _SENSOR_CHANNELS = {
 
 
 def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
-    """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun
-    and the magnetic field only when a block due now reads them).
+    """The true state of spacecraft ``sc`` and its surroundings now, as its avionics see it (the Sun,
+    the magnetic field and the flight parameters only when a block due now reads them).
 
     ``built`` is the whole system: another spacecraft's true state is ``other.state(built.mbs)``
     for ``other`` in ``built.spacecraft`` (what relative sensors read: :func:`target_truths`)."""

@@ -165,6 +165,14 @@ STATE_TRIGGERS = (("mach_below", "mach", ""), ("dynamic_pressure_below_pa", "dyn
                   ("altitude_below_m", "altitude", " m"))
 
 
+def _parachutes_table(sc, k: int) -> str:
+    """Where spacecraft k's parachutes are given: its vehicle's table, or its overrides when they
+    replace the parachutes."""
+    if "parachutes" in (sc.vehicle_overrides or {}):
+        return f"spacecraft[{k}].vehicle_overrides"
+    return f"vehicles.{sc.vehicle}" if sc.vehicle is not None else f"spacecraft[{k}]"
+
+
 def mode_trigger_problems(scenario) -> list[str]:
     """Every parachute trigger on a mission mode against each spacecraft built from its vehicle: it
     needs a library GNC with that mode and an event switching into it (the initial mode is never
@@ -175,8 +183,7 @@ def mode_trigger_problems(scenario) -> list[str]:
             vehicle = scenario.vehicle_of(sc)
         except Exception:  # an unknown vehicle or a bad override: reported by their own checks
             continue
-        table = (f"vehicles.{sc.vehicle}" if sc.vehicle is not None and not sc.vehicle_overrides
-                 else f"spacecraft[{k}].vehicle_overrides" if sc.vehicle_overrides else f"spacecraft[{k}]")
+        table = _parachutes_table(sc, k)
         for j, chute in enumerate(vehicle.parachutes):
             mode = chute.trigger.mode
             if mode is None:
@@ -225,7 +232,7 @@ def start_trigger_warnings(scenario) -> list[str]:
                                    rotation_rate=planet.rotation_rate, equatorial_radius=planet.equatorial_radius,
                                    flattening=planet.flattening, atmosphere=atmosphere, utc=utc,
                                    gas=gas_of(planet.name), corotating=scenario.environment.atmosphere.corotating)
-        table = f"vehicles.{sc.vehicle}" if sc.vehicle is not None else f"spacecraft[{k}]"
+        table = _parachutes_table(sc, k)
         for j, chute, field, attribute, unit in triggers:
             value = float(np.asarray(getattr(flight, attribute)).ravel()[0])
             threshold = getattr(chute.trigger, field)
