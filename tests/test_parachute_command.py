@@ -96,3 +96,12 @@ def test_a_state_trigger_satisfied_at_the_start_fires_at_once_and_check_warns(tm
         assert found is not None, out
         assert float(found.group(1)) == pytest.approx(value, abs=tolerance)
         assert start_trigger_warnings(scenario_from_dict(_falling({field: not_yet}))) == []
+
+
+def test_check_lists_the_deploy_command_and_the_air_data_sensor(tmp_path, capsys):
+    """A valid deploy command passes ``ggncs check`` (exit 0, no warning: a mode trigger is not a state
+    trigger), which lists the parachute's trigger and the ideal air-data sensor."""
+    assert main(["check", _write(tmp_path, entry_with_deploy())]) == 0
+    out = capsys.readouterr().out
+    assert "drogue (5 m^2, on entering GNC mode descent)" in out
+    assert "sensor 'fads': air_data at 10 Hz; ideal" in out and "warning" not in out
