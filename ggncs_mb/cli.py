@@ -93,8 +93,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from .scenario.parachute_schema import start_trigger_warnings
+
     scenario, _ = _load(args.scenario, args.allow_user_code)
     print(describe(scenario))
+    for note in start_trigger_warnings(scenario):  # valid, but likely not what was meant
+        print(f"warning: {note}")
     return 0
 
 
@@ -230,7 +234,8 @@ def avionics_lines(vehicle, sc, user_code_allowed: bool = False) -> list[str]:
         errors = [name for name, value in sensor.model_dump(exclude={
             "type", "name", "rate_hz", "delay_s", "orientation", "bias_correlation_time_s", "target", "position_G_m",
             "target_point_m", "field_of_view_deg", "min_range_m", "max_range_m", "range_rate", "link"}).items()
-                  if value not in (0.0, None, [0.0] * 2, [0.0] * 3, [0.0] * 6)]
+                  if value not in (0.0, None, [0.0] * 2, [0.0] * 3, [0.0] * 6)
+                  and not (isinstance(value, dict) and not any(value.values()))]  # air data's noise, bias
         target = getattr(sensor, "target", None) or getattr(sensor, "link", None)
         lines.append(f"    sensor {sensor.name!r}: {sensor.type} at {sensor.rate_hz:g} Hz"
                      + (f" on {target!r}" if target else "")
@@ -317,6 +322,8 @@ def _ignition_text(ignition) -> str:
 
 
 def _trigger_text(trigger) -> str:
+    if trigger.mode is not None:
+        return f"on entering GNC mode {trigger.mode}"
     if trigger.after is not None:
         return f"{trigger.after.delay_s:g} s after {trigger.after.parachute} {trigger.after.event}"
     field = next(name for name in type(trigger).model_fields if getattr(trigger, name) is not None)
