@@ -235,7 +235,9 @@ def stack_outputs(built: BuiltSystem) -> SystemGroup | None:
         parts[sc.name] = PartMass(np.asarray(sc.build.com_G, dtype=float), float(sc.build.total_mass),
                                   np.asarray(sc.build.inertia_B, dtype=float),
                                   spin_inertia(getattr(sc.build, "gyrostat", None)),  # left out of system_inertia_G
-                                  tank.mass_properties if tank is not None else None)
+                                  tank.mass_properties if tank is not None else None,
+                                  tuple(e.name for load in sc.held_loads
+                                        for e in getattr(load.perturbation, "engines", ())))
     return StackOutputs(links, parts)
 
 

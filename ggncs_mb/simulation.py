@@ -168,6 +168,12 @@ def linear_solver(sim: SimulationSection, coordinates: int, spacecraft: int,
     return default
 
 
+def _engine_mass_channel(sc: BuiltSpacecraft) -> bool:
+    """Whether the run adds a ``mass`` channel for the engines (the thrusters' avionics channels have one)."""
+    return any(isinstance(load.perturbation, EngineLoad) for load in sc.held_loads) and not (
+        sc.avionics is not None and sc.avionics.thrusters)
+
+
 def _event_time_of(built: BuiltSystem, spacecraft: str, kind: str, qualifier: dict[str, str]) -> float | None:
     return event_time(built, kind, spacecraft, qualifier)
 
@@ -289,6 +295,8 @@ class Simulation:
                     specs += outputs.channels()
             if sc.avionics is not None:
                 specs += avionics_channels(sc)
+            if _engine_mass_channel(sc):
+                specs.append(ChannelSpec("mass", 1, "kg", "", "total mass of the spacecraft (its engines burn)"))
             for built_link in self.built.links:
                 if built_link.owner == sc.name:
                     specs += built_link.channels()
@@ -379,6 +387,8 @@ class Simulation:
             out.update({(sc.name, key): value for key, value in sc.build.sample(self.built.mbs, state).items()})
             if sc.avionics is not None:
                 out.update({(sc.name, key): value for key, value in avionics_sample(sc, state).items()})
+            if _engine_mass_channel(sc):
+                out[(sc.name, "mass")] = np.array([sc.total_mass])
         for built_link in self.built.links:
             out.update({(built_link.owner, key): value for key, value in built_link.sample(self.built.mbs).items()})
         captures = [outputs.capture(self.built.mbs, states[sc.name]) for sc, outputs in self.batched]

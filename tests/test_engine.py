@@ -432,3 +432,35 @@ def test_ignition_after_a_gnc_mode_switch():
     ignition = next(e for e in run_events(built) if e["kind"] == "engine_ignition")
     assert ignition["time_s"] == pytest.approx(3.6, abs=1e-9) and ignition["requested_s"] == pytest.approx(3.5)
     assert summary.status == "stopped" and summary.end_time_s == pytest.approx(4.0)
+
+
+def test_a_docked_stack_holds_the_engines_propellant_left():
+    """tests/test_docking.py's free pair, the target burning an engine from t = 0 (0.01 N across the approach
+    through its centre of mass, Isp 1 s: 1.02e-3 kg/s of its 1 kg, tank radius 0.5 m). After the capture the
+    stack's mass is M_C + M_T + m_p(t) with m_p(t) = 1 - mdot t (the engine's 0.01 s updates are the output
+    instants: exact), and its inertia holds the target's J_T + 0.4 m_p r^2 on each axis (a uniform sphere),
+    both as the parallel-axis sum written here: to 1e-12 (round-off)."""
+    from tests.test_docking import J_C, J_T, M_C, M_T
+    from tests.test_docking import _data as docking_data
+    from tests.test_stack_mass import _steiner
+
+    data = docking_data(duration=2.5)
+    data["vehicles"]["target"]["engines"] = [_engine(thrust_N=0.01, isp_s=1.0, propellant_kg=1.0, tank_radius_m=0.5,
+                                                     direction_B=[0.0, 0.0, 1.0], ignition={"at_s": 0.0},
+                                                     update_interval_s=0.01)]
+    _, rec = _run(data)
+    mdot = 0.01 / G0
+    captured = np.flatnonzero(rec["c/link_c_t_state"][:, 0] > 0.0)
+    assert len(captured) > 5
+    for k in captured:
+        m_p = 1.0 - mdot * rec.t[k]
+        m_t = M_T + m_p
+        assert rec["t/mass"][k, 0] == pytest.approx(m_t, rel=1e-12)
+        assert rec["c/link_c_t_stack_mass"][k, 0] == pytest.approx(M_C + m_t, rel=1e-12)
+        C_c, C_t = quat_to_matrix(rec["c/q_IB"][k]), quat_to_matrix(rec["t/q_IB"][k])
+        c_c, c_t = rec["c/position_I"][k], rec["t/position_I"][k]
+        com = (M_C * c_c + m_t * c_t) / (M_C + m_t)
+        J = (C_c @ J_C @ C_c.T + _steiner(M_C, c_c - com)
+             + C_t @ (J_T + 0.4 * m_p * 0.25 * np.eye(3)) @ C_t.T + _steiner(m_t, c_t - com))
+        six = J[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+        assert np.max(np.abs(rec["c/link_c_t_stack_inertia_I"][k] - six)) < 1e-12 * np.max(np.abs(J))

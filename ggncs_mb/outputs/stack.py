@@ -19,8 +19,9 @@ of the two spacecraft (Steiner: J_c = sum_k C_IBk J_k C_IBk^T + m_k (|d_k|^2 E -
 each spacecraft's own centre of mass and inertia about it as its build's channels give them at that instant
 (``system_com_G``, ``system_inertia_G``: appendages deformed and turned; the wheels' spin inertia, which the
 node and joints builds' channel leaves out, added here), or for a lone rigid central body its centre of mass
-and inertia (after a burn, that of the propellant left: ``propellant_mass``), its mass the ``mass`` channel
-when the thrusters change it. Derived per output batch from the rows (numpy, no exudyn read).
+and inertia (after a burn, that of the propellant left: ``propellant_mass`` and the engines'
+``engine_NAME_propellant_kg``), its mass the ``mass`` channel when thrusters or engines change it.
+Derived per output batch from the rows (numpy, no exudyn read).
 """
 
 from __future__ import annotations
@@ -43,13 +44,15 @@ class PartMass:
     in G (``com_G``, m), its mass as built (kg; used without a ``mass`` row), the central body's inertia
     about its centre of mass (kg m^2, B; used without a ``system_inertia_G`` row), the inertia the
     ``system_inertia_G`` channel leaves out (the gyrostat wheels' spin, B) and, with a propellant tank, the
-    central body's (mass, inertia) of the propellant left."""
+    central body's (mass, inertia) of the propellant left (the thrusters' kg and each engine's, ``engines``
+    naming them: their ``engine_NAME_propellant_kg`` rows)."""
 
     com_G: FloatArray
     mass: float
     hub_inertia_B: FloatArray
     extra_inertia_B: FloatArray
-    tank: Callable[[float], tuple[float, FloatArray]] | None = None
+    tank: Callable[..., tuple[float, FloatArray]] | None = None
+    engines: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -132,8 +135,12 @@ class StackOutputs:
             inertia_B = _tensor(column("system_inertia_G")) + info.extra_inertia_B
         else:
             com_G = np.broadcast_to(info.com_G, (len(rows), 3))
-            if info.tank is not None and (name, "propellant_mass") in rows[0]:
-                inertia_B = np.array([info.tank(float(p))[1] for p in column("propellant_mass")[:, 0]])
+            thrusters = (name, "propellant_mass") in rows[0]
+            if info.tank is not None and (thrusters or info.engines):
+                p = column("propellant_mass")[:, 0] if thrusters else np.zeros(len(rows))
+                engines = np.array([[row[(name, f"engine_{e}_propellant_kg")][0] for e in info.engines]
+                                    for row in rows]).reshape(len(rows), len(info.engines))
+                inertia_B = np.array([info.tank(float(pk), list(ek))[1] for pk, ek in zip(p, engines, strict=True)])
             else:
                 inertia_B = np.broadcast_to(info.hub_inertia_B, (len(rows), 3, 3))
         com_I = column("position_I") + np.einsum("kij,kj->ki", C_IB, com_G - info.com_G)
