@@ -177,6 +177,8 @@ def mode_trigger_problems(scenario) -> list[str]:
     """Every parachute trigger on a mission mode against each spacecraft built from its vehicle: it
     needs a library GNC with that mode and an event switching into it (the initial mode is never
     switched into, so it would never fire)."""
+    from .stop_schema import event_source_problem
+
     problems = []
     for k, sc in enumerate(scenario.spacecraft):
         try:
@@ -188,16 +190,10 @@ def mode_trigger_problems(scenario) -> list[str]:
             mode = chute.trigger.mode
             if mode is None:
                 continue
-            where = f"{table}.parachutes[{j}].trigger.mode"
-            gnc = sc.gnc
-            if gnc is None or gnc.custom_class is not None:
-                problems.append(f"{where}: spacecraft {sc.name!r} has no library GNC whose mission modes switch "
-                                f"(the deploy command of mode {mode!r} needs one)")
-            elif mode not in [m.name for m in gnc.modes]:
-                problems.append(f"{where}: {mode!r} is not one of the GNC modes of {sc.name!r} "
-                                f"({', '.join(m.name for m in gnc.modes)})")
-            elif not any(e.to_mode == mode for e in gnc.events):
-                problems.append(f"{where}: no event of {sc.name!r} switches to {mode!r}, so it can never fire")
+            problem = event_source_problem(f"{table}.parachutes[{j}].trigger", "mode", None, mode, [], sc.name,
+                                           sc.gnc)
+            if problem is not None:
+                problems.append(problem)
     return problems
 
 
