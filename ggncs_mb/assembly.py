@@ -149,6 +149,8 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
         spacecraft_build = build_class(choice.kind).add(ctx, instance, vehicle, hub_mass, hub_inertia, hub_com_G,
                                                         r_I, v_I, quat_to_matrix(q_IB), omega_B)
         held = [spacecraft_build.add_held_load(mbs, p) for p in loads]
+        add_canopies(ctx, spacecraft_build, instance.name, vehicle, loads, r_I, v_I, quat_to_matrix(q_IB), rotation,
+                     planet)
         actuator_load = spacecraft_build.add_actuator_load(mbs) if _has_avionics(vehicle, instance) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, spacecraft_build, held, actuator_load=actuator_load,
                                                 build_reason=choice.reason))
@@ -167,6 +169,27 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
                         ephemeris, probe, ctx.keep_alive, built_links)
     built.system_outputs = system_outputs(built)
     return built
+
+
+def add_canopies(ctx: BuildContext, spacecraft_build: SpacecraftBuild, owner: str, vehicle, loads: list,
+                 r_I: np.ndarray, v_I: np.ndarray, C_IB: np.ndarray, rotation: PlanetRotation, planet: Planet) -> None:
+    """The canopy bodies of the vehicle's parachutes that have a ``canopy`` table
+    (:mod:`ggncs_mb.bodies.canopy`), handed to the vehicle's parachute load, which drives them."""
+    from .bodies.canopy import add_canopy
+    from .environment.parachute import ParachuteLoad
+
+    chutes = [p for p in vehicle.parachutes if p.canopy is not None]
+    load = next((p for p in loads if isinstance(p, ParachuteLoad)), None)
+    if not chutes or load is None:
+        return
+    if spacecraft_build.ports.node is None:
+        raise NotImplementedError("a kinematic-tree spacecraft carries no canopy (builds.choose_build gives it another "
+                                  "build)")
+    for chute in chutes:
+        canopy = add_canopy(ctx, spacecraft_build, owner, chute.name, chute.canopy.spec(), r_I, v_I, C_IB, rotation,
+                            planet.rotation_rate, load.corotating)
+        ctx.keep_alive += canopy.keep_alive
+        load.canopies[chute.name] = canopy
 
 
 def scenario_link_specs(scenario: Scenario, built_spacecraft: Sequence[BuiltSpacecraft]

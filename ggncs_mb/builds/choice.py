@@ -47,8 +47,9 @@ def choose_build(vehicle: Any) -> BuildChoice:
     flexible = [a for a in vehicle.appendages if a.type == "flexible"]
     wheels = list(vehicle.wheels)
     ports = list(getattr(vehicle, "docking_ports", []))
+    ports += [p for p in getattr(vehicle, "parachutes", []) if p.canopy is not None]  # a riser needs a node too
     if (wheels or moving) and not flexible and ports:
-        party = (f"docking ports ({_names(ports)}) need rigid-body markers, which a kinematic tree (moving in "
+        party = (f"docking ports or parachute canopies ({_names(ports)}) need rigid-body markers, which a kinematic tree (moving in "
                  "a frame that falls with its centre of mass) cannot carry")
         if moving:
             return BuildChoice("joints", f"moving joints ({_names(moving)}) and {party}: bodies on revolute joints "

@@ -22,9 +22,15 @@ disreefs happen at their exact times (the events say so), their areas are applie
 update on. Events: dicts ``time_s``, ``kind`` (``parachute_trigger``, ``parachute_inflated``,
 ``parachute_disreef``, ``parachute_release``), ``parachute`` and ``stage``, in ``Results.events``.
 
-Left out: the canopy's moment on the payload (the force acts at the centre of mass: no riser
-geometry, no moment), its mass and added mass, the canopy as a separate body (issue 13 item 5),
-the snatch load and the inflation's force overshoot beyond the law, a drag coefficient that changes
+A parachute with a canopy body (``canopies``, by name: :class:`CanopyBody`, made by
+``ggncs_mb/bodies/canopy.py`` from ``[vehicles.X.parachutes.canopy]``) keeps its trigger, inflation and
+events here, but its drag acts on the canopy: at each update, with the density at the canopy's altitude
+and the canopy's own velocity relative to the air; its ``force_I`` channel is then the force on the
+canopy, not part of the load on the central body. The canopy body follows the payload while stowed,
+is placed on its riser at the first update after the trigger and is let go at the release.
+
+Left out (without a canopy body): the canopy's moment on the payload (the force acts at the centre of
+mass: no riser geometry, no moment), its mass and added mass; in both: the snatch load and the inflation's force overshoot beyond the law, a drag coefficient that changes
 with Mach or porosity, winds other than co-rotation, and the mission manager's deploy command (not
 wired yet; use ``at_s`` or ``after``).
 
@@ -43,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -105,6 +112,32 @@ class _Status:
     force_I: FloatArray = field(default_factory=lambda: np.zeros(3))
 
 
+class CanopyBody(Protocol):
+    """A canopy as a body of its own (``ggncs_mb/bodies/canopy.py``), as the parachute load drives it."""
+
+    deployed: bool
+    released: bool
+
+    def state_I(self) -> tuple[FloatArray, FloatArray]:
+        """(r_I, v_I) of the canopy's centre of mass now (m, m/s)."""
+
+    def stow(self, payload: Any) -> None:
+        """Put the stowed canopy back with the payload (``payload``: its BodyState)."""
+
+    def deploy(self, payload: Any, v_rel_I: FloatArray) -> None:
+        """Place the canopy on its riser behind the payload, along -v_rel_I, and connect the riser."""
+
+    def set_force(self, force_I: FloatArray) -> None:
+        """The drag on the canopy (N, in I, at its centre of mass) from now on."""
+
+    def release(self) -> None:
+        """Cut the riser: the canopy flies on alone, without drag."""
+
+    def channel_specs(self) -> list[tuple[str, int, str, str, str]]: ...
+
+    def sample(self) -> dict[str, FloatArray]: ...
+
+
 @dataclass
 class ParachuteLoad:
     """A vehicle's parachutes as one held load on its central body; ``events`` collects their events."""
@@ -115,6 +148,7 @@ class ParachuteLoad:
     update_interval: float = 0.05
     name: str = "parachutes"
     events: list[dict[str, object]] = field(default_factory=list)
+    canopies: dict[str, CanopyBody] = field(default_factory=dict)  # parachute name -> its canopy body
 
     def __post_init__(self) -> None:
         self._status = {p.name: _Status() for p in self.parachutes}
@@ -204,9 +238,32 @@ class ParachuteLoad:
         total = np.zeros(3)
         for spec in self.parachutes:
             status = self._status[spec.name]
+            canopy = self.canopies.get(spec.name)
+            if canopy is not None:
+                status.force_I = self._canopy_drag(ctx, canopy, status, body, v_rel_I)
+                continue
             status.force_I = -q * status.drag_area * v_rel_I / speed if speed > 0.0 else np.zeros(3)
             total = total + status.force_I
         return total, np.zeros(3)
+
+    def _canopy_drag(self, ctx, canopy: CanopyBody, status: _Status, payload, v_rel_I: FloatArray) -> FloatArray:
+        """Drive a canopy body through its states; its drag now (N, in I) from its own state."""
+        if status.trigger_time is None:
+            canopy.stow(payload)
+            return np.zeros(3)
+        if status.state == "released":
+            if not canopy.released:
+                canopy.release()
+            return np.zeros(3)
+        if not canopy.deployed:
+            canopy.deploy(payload, v_rel_I)
+        r_I, v_I = canopy.state_I()
+        lat, lon, alt = ctx.geodetic(r_I)
+        density = float(self.atmosphere.state(alt, lat, lon, ctx.utc).density)
+        v_rel_c = relative_velocity_I(r_I, v_I, ctx.C_FI, ctx.planet.rotation_rate, self.corotating)
+        force_I = -0.5 * density * status.drag_area * float(np.linalg.norm(v_rel_c)) * v_rel_c
+        canopy.set_force(force_I)
+        return force_I
 
     def channel_specs(self) -> list[tuple[str, int, str, str, str]]:
         """(name, size, unit, frame, description) of each parachute's channels."""
@@ -215,7 +272,10 @@ class ParachuteLoad:
             out += [(f"parachute_{spec.name}_drag_area_m2", 1, "m^2", "", "drag area CD S, held between updates"),
                     (f"parachute_{spec.name}_state", 1, "", "",
                      "0 stowed, 1 inflating (a stage), 2 fully inflated, 3 released"),
-                    (f"parachute_{spec.name}_force_I", 3, "N", "I", "its drag force, held between updates")]
+                    (f"parachute_{spec.name}_force_I", 3, "N", "I", "its drag force, held between updates"
+                     + (" (on its canopy body)" if spec.name in self.canopies else ""))]
+            if spec.name in self.canopies:
+                out += self.canopies[spec.name].channel_specs()
         return out
 
     def sample(self) -> dict[str, FloatArray]:
@@ -225,4 +285,6 @@ class ParachuteLoad:
             out[f"parachute_{spec.name}_drag_area_m2"] = np.array([status.drag_area])
             out[f"parachute_{spec.name}_state"] = np.array([STATE_CODES[status.state]])
             out[f"parachute_{spec.name}_force_I"] = status.force_I.copy()
+            if spec.name in self.canopies:
+                out.update(self.canopies[spec.name].sample())
         return out

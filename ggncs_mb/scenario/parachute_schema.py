@@ -5,6 +5,10 @@ Each has a drag area CD S per reefing stage (``drag_area_m2``, one number or a l
 of the later stages after the trigger (``disreef_after_s``), an inflation time and law, a ``trigger``
 table with exactly one condition and an optional ``release`` table. A vehicle's parachutes are one held
 load, evaluated every ``update_interval_s`` (the smallest of its parachutes') and held in between.
+
+An optional ``[vehicles.NAME.parachutes.canopy]`` table makes the parachute's canopy a body of its own
+on a riser (the model: ``ggncs_mb/bodies/canopy.py``): its drag then acts on the canopy, not on the
+central body.
 """
 
 from __future__ import annotations
@@ -79,6 +83,62 @@ class ReleaseSection(Section):
 
 
 PositiveArea = Annotated[float, Field(gt=0.0)]
+PositiveMoment = Annotated[float, Field(gt=0.0)]
+
+
+class CanopySection(Section):
+    """The canopy as a rigid body of its own, joined to the central body by a riser.
+
+    The canopy frame C has its origin at the canopy's centre of mass, where its drag acts, and its z
+    axis along the suspension lines towards the payload; the riser runs from ``riser_attachment_G_m``
+    on the central body to the confluence point ``lines_length_m`` along z_C."""
+
+    mass_kg: float = Field(gt=0.0, description="canopy, lines and riser mass")
+    inertia_kg_m2: Annotated[list[PositiveMoment], Field(min_length=3, max_length=3)] | None = Field(
+        None, description="principal moments [Ixx, Iyy, Izz] about its centre of mass in C (z_C the axis); "
+                          "default: a thin hemispherical shell of diameter_m")
+    diameter_m: float | None = Field(None, gt=0.0, description="nominal diameter, for the shell's inertia")
+    lines_length_m: float = Field(0.0, ge=0.0, description="from the canopy's centre of mass to the "
+                                                           "confluence point, along z_C")
+    riser_attachment_G_m: Annotated[list[float], Field(min_length=3, max_length=3)] = Field(
+        [0.0, 0.0, 0.0], description="where the riser is fixed on the central body, in G (m)")
+    riser_length_m: float = Field(gt=0.0, description="unstretched, attachment to confluence point")
+    riser_stiffness_N_m: float = Field(gt=0.0, description="axial stiffness EA / L of the riser")
+    riser_damping_N_s_m: float = Field(0.0, ge=0.0, description="axial damping")
+    riser: Literal["tension_only", "rigid"] = Field(
+        "tension_only", description="tension_only: pulls only when stretched; rigid: the same spring pushes "
+                                    "too (a stiff bilateral link, not a constraint)")
+
+    @model_validator(mode="after")
+    def _inertia_or_shape(self) -> CanopySection:
+        if self.inertia_kg_m2 is None and self.diameter_m is None:
+            raise PydanticCustomError("canopy", "expected inertia_kg_m2 or diameter_m (for the inertia of a thin "
+                                                "hemispherical shell)")
+        if self.inertia_kg_m2 is not None:
+            a, b, c = sorted(self.inertia_kg_m2)
+            if a + b < c * (1.0 - 1e-9):
+                raise PydanticCustomError("canopy", "inertia_kg_m2: principal moments {moments} break the "
+                                          "triangle inequality", {"moments": ", ".join(f"{m:g}" for m in
+                                                                                     self.inertia_kg_m2)})
+        return self
+
+    @property
+    def inertia_C(self) -> list[float]:
+        """Principal moments about the centre of mass in C (kg m^2): given, or those of a thin
+        hemispherical shell of radius R = D/2 (2/3 m R^2 about its axis and about any axis through the
+        sphere's centre; its centre of mass R/2 from there, so 2/3 - 1/4 = 5/12 m R^2 across)."""
+        if self.inertia_kg_m2 is not None:
+            return [float(i) for i in self.inertia_kg_m2]
+        r = 0.5 * float(self.diameter_m)
+        return [5.0 / 12.0 * self.mass_kg * r**2, 5.0 / 12.0 * self.mass_kg * r**2, 2.0 / 3.0 * self.mass_kg * r**2]
+
+    def spec(self):
+        """The model's ``CanopySpec`` (:mod:`ggncs_mb.bodies.canopy`)."""
+        from ..bodies.canopy import CanopySpec
+
+        return CanopySpec(self.mass_kg, tuple(self.inertia_C), self.lines_length_m,
+                          tuple(float(x) for x in self.riser_attachment_G_m), self.riser_length_m,
+                          self.riser_stiffness_N_m, self.riser_damping_N_s_m, self.riser)
 
 
 class ParachuteSection(Section):
@@ -97,6 +157,8 @@ class ParachuteSection(Section):
     release: ReleaseSection | None = Field(None, description="when it is cut away (default: never)")
     update_interval_s: float = Field(0.05, gt=0.0, description="the vehicle's parachutes update this often "
                                                               "(the smallest of theirs)")
+    canopy: CanopySection | None = Field(None, description="the canopy as a body of its own on a riser "
+                                                           "(default: the drag acts at the centre of mass)")
 
     @field_validator("drag_area_m2", mode="before")
     @classmethod

@@ -1,0 +1,212 @@
+"""A parachute's canopy as a body of its own on a riser (``ggncs_mb/bodies/canopy.py``,
+``[vehicles.X.parachutes.canopy]``).
+
+References: the energy balance of the two bodies (kinetic energy of both, translation and rotation,
+the point-mass gravity's potential -mu m / r of each, the riser's elastic energy) against the work
+of the forces the solver does not conserve: the held drag forces, summed exactly as they are applied
+(F_k . (r(t_k+1) - r(t_k)) per hold interval), and the riser damping's dissipated power, integrated
+here from its channel by the trapezoidal rule; the single-body parachute load
+(``environment/parachute.py``, tested against the terminal velocity in tests/test_parachute.py)
+for a rigid riser; the placement at deployment from its definition (riser length behind the
+attachment point along -v_rel); field names from the schema.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import tomli_w
+
+from ggncs_mb.builds import choose_build
+from ggncs_mb.cli import main
+from ggncs_mb.runner import run_events
+from ggncs_mb.scenario import load_scenario
+from ggncs_mb.scenario.loader import ScenarioError
+from tests.helpers import make_scenario, run_in_memory, scenario_dict
+
+MU = 3.986004415e14
+R_POLE = 6356752.314245
+M_P, I_P = 200.0, np.diag([60.0, 60.0, 50.0])  # payload
+M_C = 5.0  # canopy
+P = "lander/parachute_main_"
+
+
+def _canopy(**changes):
+    return {"mass_kg": M_C, "diameter_m": 8.0, "lines_length_m": 6.0, "riser_attachment_G_m": [0.5, 0.0, 1.0],
+            "riser_length_m": 10.0, "riser_stiffness_N_m": 1e5, "riser_damping_N_s_m": 300.0, **changes}
+
+
+def _scenario(parachutes, duration_s, velocity_m_s=(20.0, 0.0, -80.0), omega_deg_s=(0.0, 0.0, 0.0),
+              mass_kg=M_P, rho0=0.02, scale_height_km=7.0, step_s=1e-3, output_step_s=0.01):
+    """A payload 3 km above the pole (no co-rotation) of an Earth with a thin exponential atmosphere
+    (rho0 0.02 kg/m^3: Mars-like densities, so that the canopy's drag time constant
+    m_c / (rho CDS v) is 0.08 s, 40 of the 2 ms hold intervals), RK44."""
+    return make_scenario(
+        environment={"gravity": {"model": "point_mass"},
+                     "atmosphere": {"model": "exponential", "rho0_kg_m3": rho0, "scale_height_km": scale_height_km,
+                                    "corotating": False}},
+        vehicles={"capsule": {"body": {"mass_kg": mass_kg, "inertia_kg_m2": np.diag(I_P).tolist()},
+                              "parachutes": parachutes}},
+        spacecraft=[{"name": "lander", "vehicle": "capsule",
+                     "orbit": {"type": "cartesian", "position_km": [0.0, 0.0, (R_POLE + 3000.0) / 1e3],
+                               "velocity_km_s": [v / 1e3 for v in velocity_m_s]},
+                     "attitude": {"omega_B_deg_s": list(omega_deg_s)}}],
+        simulation={"duration_s": duration_s, "output_step_s": output_step_s, "solver": "rk44", "step_s": step_s})
+
+
+def _main(canopy=None, **changes):
+    chute = {"name": "main", "drag_area_m2": 50.0, "inflation_time_s": 0.1, "inflation_law": "n_power",
+             "trigger": {"at_s": 0.2}, "update_interval_s": 0.002, **changes}
+    return {**chute, "canopy": canopy} if canopy is not None else chute
+
+
+def _energy(rec, held_work):
+    """Kinetic + potential + riser energy + riser dissipation - work of the held drag forces (J)."""
+    r, v, w = rec["lander/position_I"], rec["lander/velocity_I"], rec["lander/omega_B"]
+    kinetic = 0.5 * M_P * np.sum(v * v, axis=1) + 0.5 * np.einsum("ni,ij,nj->n", w, I_P, w)
+    kinetic = kinetic + rec[P + "canopy_kinetic_energy"][:, 0]
+    potential = -MU * M_P / np.linalg.norm(r, axis=1) - MU * M_C / np.linalg.norm(rec[P + "canopy_position_I"], axis=1)
+    power = rec[P + "riser_damping_power"][:, 0]
+    dissipated = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(rec.t))])
+    return kinetic, kinetic + potential + rec[P + "riser_energy"][:, 0] + dissipated - held_work
+
+
+def test_the_riser_case_conserves_its_energy_balance():
+    """A tumbling payload (60 and 20 deg/s, the riser fixed 0.5 m off its axis) moving down and
+    sideways at 82 m/s; the canopy deploys at 0.2 s and fills in 0.1 s (n = 2): the riser snatches
+    to 2.4 kN and the two bodies swing. From the deployment on, kinetic + potential + riser elastic
+    energy + riser dissipation - canopy drag work stays constant to 1e-6 of the kinetic energy at
+    deployment (the issue's bound; found 1.1e-7: RK44's error at 1 ms on the riser's 44 ms period
+    and the trapezoidal rule on the damping power at the 10 ms outputs). The drag work is the
+    canopy's channel, exact per hold interval; the canopy placement is checked against its
+    definition (L + lines behind the attachment point along -v_rel, at the attachment point's velocity)."""
+    scenario = _scenario([_main(_canopy())], 1.0, omega_deg_s=(60.0, 20.0, 0.0))
+    built, rec = run_in_memory(scenario)
+    k = int(np.argmin(np.abs(rec.t - 0.2)))
+    kinetic, energy = _energy(rec, rec[P + "canopy_aero_work"][:, 0])
+    drift = np.abs(energy[k:] - energy[k]).max() / kinetic[k]
+    assert drift < 1e-6, drift
+    # the placement at the trigger (an update and output instant)
+    C_IB = _matrix(rec["lander/q_IB"][k])
+    arm_I = C_IB @ (np.array([0.5, 0.0, 1.0]))
+    v = rec["lander/velocity_I"][k]
+    r_att = rec["lander/position_I"][k] + arm_I
+    v_att = v + C_IB @ np.cross(rec["lander/omega_B"][k], [0.5, 0.0, 1.0])
+    assert np.allclose(rec[P + "canopy_position_I"][k], r_att - 16.0 * v / np.linalg.norm(v), atol=1e-6)
+    assert np.allclose(rec[P + "canopy_velocity_I"][k], v_att, atol=1e-9)
+    tension = rec[P + "riser_tension"][:, 0]
+    assert np.all(tension[:k] == 0.0) and tension.max() > 2000.0
+    assert tension[k] < 1e-3  # placed unstretched: the round-off of positions of 6e6 m (1e-9 m) times k
+    assert np.all(rec["lander/force_parachutes_I"] == 0.0)  # the drag goes to the canopy, not the payload
+    kinds = [e["kind"] for e in run_events(built)]
+    assert kinds == ["parachute_trigger", "parachute_inflated"]
+
+
+def _matrix(q):
+    from ggncs_mb.frames.quaternion import quat_to_matrix
+
+    return quat_to_matrix(np.asarray(q, dtype=float))
+
+
+@pytest.mark.parametrize("riser", ["tension_only", "rigid"])
+def test_a_slack_riser_pulls_only_when_tension_only(riser):
+    """A snatch and its rebound: the payload on its own 20 m^2 parachute (at its centre of mass, from the
+    start) decelerates at 4 m/s^2, the canopy deployed at 0.2 s on a 2 m^2 one at 17 m/s^2: the riser
+    stretches (to 3 mm, 300 N), springs back and the canopy overshoots towards the payload. A
+    tension_only riser then goes slack (the stretch down to -8 mm) and carries nothing there (tension
+    0 wherever the stretch is not positive), a rigid one pushes (-30 N). The energy balance holds in
+    both, with the payload's held drag's work summed per hold interval (its updates are the output
+    instants): 1e-6 of the kinetic energy at deployment (found 8e-8 and 6e-11: the slack riser's
+    switch between its laws inside a step costs RK44 its order there)."""
+    brake = {"name": "brake", "drag_area_m2": 20.0, "inflation_time_s": 0.0, "trigger": {"at_s": 0.0},
+             "update_interval_s": 0.002}
+    chutes = [brake, _main(_canopy(riser=riser), drag_area_m2=2.0)]
+    _, rec = run_in_memory(_scenario(chutes, 1.0, velocity_m_s=(0.0, 0.0, -80.0), output_step_s=0.002))
+    k = int(np.argmin(np.abs(rec.t - 0.2)))
+    force = rec["lander/force_parachutes_I"]
+    payload_work = np.concatenate([[0.0], np.cumsum(np.sum(force[:-1] * np.diff(rec["lander/position_I"], axis=0),
+                                                           axis=1))])
+    kinetic, energy = _energy(rec, rec[P + "canopy_aero_work"][:, 0] + payload_work)
+    assert np.abs(energy[k:] - energy[k]).max() / kinetic[k] < 1e-6
+    tension, stretch = rec[P + "riser_tension"][k + 1:, 0], rec[P + "riser_stretch"][k + 1:, 0]
+    if riser == "tension_only":
+        assert np.any(stretch < -5e-3) and np.all(tension[stretch <= 0.0] == 0.0) and np.all(tension >= 0.0)
+    else:
+        assert np.any(stretch < 0.0) and tension.min() < -20.0
+
+
+def test_a_rigid_riser_reproduces_the_single_body_parachute():
+    """A vertical descent (80 m/s down, no rotation, the riser on the payload's axis) under a rigid
+    riser against the parachute as a drag load at the centre of mass of one body of the payload's and
+    canopy's mass together (205 kg), same trigger, inflation and hold, over 1 s. Nearly uniform air
+    (scale height 1e5 km: the canopy 16 m above the payload would otherwise see 0.2 % more density at
+    7 km) and the deployment in line with the flow make the two the same motion but for the riser's
+    stretch: while the drag grows the canopy lags the payload by T / k, and its drag sees the
+    canopy's speed, lower by the stretch rate (up to 0.3 m/s of 82 at k = 1e5 N/m during the 0.1 s
+    inflation), so the riser case loses less momentum; before the trigger the canopy's stowed mass is
+    left out of the payload (no drag then: the same free fall). So the difference in the payload's
+    speed is of the order of T/k: below 5e-4 of the speed at k = 1e5 N/m (found 2.5e-4, 0.02 m/s
+    during the inflation) and ten times smaller at k = 1e6 N/m (found 0.098 of it), and no swing
+    (below 1e-6 rad)."""
+    tau = {"scale_height_km": 1e5, "velocity_m_s": (0.0, 0.0, -80.0)}
+    _, single = run_in_memory(_scenario([_main()], 1.0, mass_kg=M_P + M_C, **tau))
+    v_single = np.linalg.norm(single["lander/velocity_I"], axis=1)
+    assert v_single.max() - v_single.min() > 4.0  # the drag does change the motion
+    differences = []
+    for stiffness, damping in ((1e5, 300.0), (1e6, 950.0)):
+        canopy = _canopy(riser="rigid", riser_attachment_G_m=[0.0, 0.0, 0.0], riser_stiffness_N_m=stiffness,
+                         riser_damping_N_s_m=damping)
+        _, rec = run_in_memory(_scenario([_main(canopy)], 1.0, **tau))
+        differences.append(np.abs(np.linalg.norm(rec["lander/velocity_I"], axis=1) - v_single).max())
+        assert np.nanmax(rec[P + "swing_angle"]) < 1e-6
+    assert differences[0] < 5e-4 * v_single.max()
+    assert differences[1] < 0.15 * differences[0]
+
+
+def _check(tmp_path, canopy, **vehicle):
+    data = scenario_dict()
+    data["environment"]["atmosphere"] = {"model": "exponential"}
+    data["vehicles"]["bus"]["parachutes"] = [{"name": "main", "drag_area_m2": 10.0, "trigger": {"at_s": 1.0},
+                                              "canopy": canopy}]
+    data["vehicles"]["bus"].update(vehicle)
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+BAD = [
+    ("no inertia or shape", {k: v for k, v in _canopy().items() if k != "diameter_m"},
+     "vehicles.bus.parachutes[0].canopy", "expected inertia_kg_m2 or diameter_m"),
+    ("unknown riser", _canopy(riser="chain"), "vehicles.bus.parachutes[0].canopy.riser", "tension_only"),
+    ("no riser length", {k: v for k, v in _canopy().items() if k != "riser_length_m"},
+     "vehicles.bus.parachutes[0].canopy.riser_length_m", "required field is missing"),
+    ("zero stiffness", _canopy(riser_stiffness_N_m=0.0), "vehicles.bus.parachutes[0].canopy.riser_stiffness_N_m",
+     "greater than 0"),
+    ("impossible inertia", _canopy(inertia_kg_m2=[1.0, 1.0, 5.0]), "vehicles.bus.parachutes[0].canopy",
+     "triangle inequality"),
+]
+
+
+@pytest.mark.parametrize(("case", "canopy", "field", "what"), BAD, ids=[b[0] for b in BAD])
+def test_bad_canopies_are_scenario_errors_naming_the_field(tmp_path, case, canopy, field, what, capsys):
+    """Each is refused by ``ggncs check`` (exit status 2) with the field's path and what was expected."""
+    path = _check(tmp_path, canopy)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert any(field in m and what in m for m in info.value.messages), info.value.messages
+    assert main(["check", str(path)]) == 2
+
+
+def test_the_shell_rule_and_the_build_of_a_canopy_vehicle(tmp_path):
+    """Without inertia_kg_m2 the canopy is a thin hemispherical shell of radius R = D/2 about its
+    centre of mass: 2/3 m R^2 about its axis, 2/3 - 1/4 = 5/12 m R^2 across (the shell's centre of
+    mass is R/2 from the sphere's centre; Meriam & Kraige's table of moments of inertia). A vehicle
+    with wheels and a canopy gets the node build (a riser needs the central body's node), not a tree."""
+    scenario = load_scenario(_check(tmp_path, _canopy(diameter_m=10.0)))
+    assert scenario.vehicles["bus"].parachutes[0].canopy.inertia_C == pytest.approx(
+        [5.0 / 12.0 * M_C * 25.0, 5.0 / 12.0 * M_C * 25.0, 2.0 / 3.0 * M_C * 25.0], rel=1e-15)
+    wheels = [{"name": "w1", "axis_G": [1.0, 0.0, 0.0], "spin_inertia_kg_m2": 0.01, "transverse_inertia_kg_m2": 0.005,
+               "position_G_m": [0.0, 0.0, 0.0], "mass_kg": 1.0}]
+    scenario = load_scenario(_check(tmp_path, _canopy(), wheels=wheels))
+    choice = choose_build(scenario.vehicles["bus"])
+    assert choice.kind == "node" and "parachute canopies ('main')" in choice.reason
