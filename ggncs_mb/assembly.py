@@ -158,6 +158,8 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
     built_links = add_links(mbs, {sc.name: sc.build.ports for sc in built_spacecraft}, [*scenario_links, *links],
                             port_positions_B)
 
+    canopy_step_drag(mbs, [p for sc in built_spacecraft for p in (h.perturbation for h in sc.held_loads)
+                           if getattr(p, "canopies", None)], ctx.keep_alive)
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
         vehicle = scenario.vehicle_of(instance)
@@ -190,6 +192,30 @@ def add_canopies(ctx: BuildContext, spacecraft_build: SpacecraftBuild, owner: st
                             planet.rotation_rate, load.corotating)
         ctx.keep_alive += canopy.keep_alive
         load.canopies[chute.name] = canopy
+
+
+def canopy_step_drag(mbs: exu.MainSystem, loads: list, keep_alive: list[Any]) -> None:
+    """exudyn's pre-step function setting the drag of the flying canopy bodies of ``loads`` (parachute
+    loads with canopies) before every solver step (:meth:`ggncs_mb.environment.parachute.ParachuteLoad.step_drag`).
+
+    A Python call per step (not per stage): exudyn calls it with the step's end time and the state at
+    its start, so the drag is held over each step, at the step's start (:mod:`ggncs_mb.bodies.canopy` says
+    why not at update instants). Measured: 0.2-0.3 ms a step while a canopy flies (its state, a
+    geodetic conversion, the atmosphere), about 1 us otherwise."""
+    if not loads:
+        return
+    start = [0.0]
+    canopies = [c for load in loads for c in load.canopies.values()]
+
+    def pre_step(mbs: exu.MainSystem, t: float) -> bool:
+        if any(c.deployed and not c.released for c in canopies):
+            for load in loads:
+                load.step_drag(start[0])
+        start[0] = t
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    keep_alive.append(pre_step)
 
 
 def scenario_link_specs(scenario: Scenario, built_spacecraft: Sequence[BuiltSpacecraft]

@@ -282,6 +282,12 @@ def environment_lines(scenario) -> list[str]:
                                for p in vehicle.parachutes)
             lines.append(f"  parachutes    {table}: {chutes}, held "
                          f"{min(p.update_interval_s for p in vehicle.parachutes):g} s")
+            for p in vehicle.parachutes:
+                if p.canopy is not None:
+                    c = p.canopy
+                    lines.append(f"    canopy      {p.name}: a body of {c.mass_kg:g} kg on a {c.riser} riser of "
+                                 f"{c.riser_length_m:g} m, {c.riser_stiffness_N_m:g} N/m, {c.riser_damping_N_s_m:g} "
+                                 "N s/m; its drag held over each solver step")
     return lines
 
 

@@ -40,7 +40,7 @@ def _scenario(parachutes, duration_s, velocity_m_s=(20.0, 0.0, -80.0), omega_deg
               mass_kg=M_P, rho0=0.02, scale_height_km=7.0, step_s=1e-3, output_step_s=0.01):
     """A payload 3 km above the pole (no co-rotation) of an Earth with a thin exponential atmosphere
     (rho0 0.02 kg/m^3: Mars-like densities, so that the canopy's drag time constant
-    m_c / (rho CDS v) is 0.08 s, 40 of the 2 ms hold intervals), RK44."""
+    m_c / (rho CDS v) is 0.08 s, 80 of the 1 ms steps its drag is held over), RK44."""
     return make_scenario(
         environment={"gravity": {"model": "point_mass"},
                      "atmosphere": {"model": "exponential", "rho0_kg_m3": rho0, "scale_height_km": scale_height_km,
@@ -56,7 +56,7 @@ def _scenario(parachutes, duration_s, velocity_m_s=(20.0, 0.0, -80.0), omega_deg
 
 def _main(canopy=None, **changes):
     chute = {"name": "main", "drag_area_m2": 50.0, "inflation_time_s": 0.1, "inflation_law": "n_power",
-             "trigger": {"at_s": 0.2}, "update_interval_s": 0.002, **changes}
+             "trigger": {"at_s": 0.2}, **changes}
     return {**chute, "canopy": canopy} if canopy is not None else chute
 
 
@@ -76,9 +76,9 @@ def test_the_riser_case_conserves_its_energy_balance():
     sideways at 82 m/s; the canopy deploys at 0.2 s and fills in 0.1 s (n = 2): the riser snatches
     to 2.4 kN and the two bodies swing. From the deployment on, kinetic + potential + riser elastic
     energy + riser dissipation - canopy drag work stays constant to 1e-6 of the kinetic energy at
-    deployment (the issue's bound; found 1.1e-7: RK44's error at 1 ms on the riser's 44 ms period
+    deployment (the issue's bound; found 6e-8: RK44's error at 1 ms on the riser's 44 ms period
     and the trapezoidal rule on the damping power at the 10 ms outputs). The drag work is the
-    canopy's channel, exact per hold interval; the canopy placement is checked against its
+    canopy's channel, exact per solver step (the drag is held over each); the canopy placement is checked against its
     definition (L + lines behind the attachment point along -v_rel, at the attachment point's velocity)."""
     scenario = _scenario([_main(_canopy())], 1.0, omega_deg_s=(60.0, 20.0, 0.0))
     built, rec = run_in_memory(scenario)
@@ -116,12 +116,12 @@ def test_a_slack_riser_pulls_only_when_tension_only(riser):
     tension_only riser then goes slack (the stretch down to -8 mm) and carries nothing there (tension
     0 wherever the stretch is not positive), a rigid one pushes (-30 N). The energy balance holds in
     both, with the payload's held drag's work summed per hold interval (its updates are the output
-    instants): 1e-6 of the kinetic energy at deployment (found 8e-8 and 6e-11: the slack riser's
+    instants): 1e-6 of the kinetic energy at deployment (found 1.7e-7 and 2e-10: the slack riser's
     switch between its laws inside a step costs RK44 its order there)."""
     brake = {"name": "brake", "drag_area_m2": 20.0, "inflation_time_s": 0.0, "trigger": {"at_s": 0.0},
-             "update_interval_s": 0.002}
+             "update_interval_s": 0.01}
     chutes = [brake, _main(_canopy(riser=riser), drag_area_m2=2.0)]
-    _, rec = run_in_memory(_scenario(chutes, 1.0, velocity_m_s=(0.0, 0.0, -80.0), output_step_s=0.002))
+    _, rec = run_in_memory(_scenario(chutes, 1.0, velocity_m_s=(0.0, 0.0, -80.0), output_step_s=0.01))
     k = int(np.argmin(np.abs(rec.t - 0.2)))
     force = rec["lander/force_parachutes_I"]
     payload_work = np.concatenate([[0.0], np.cumsum(np.sum(force[:-1] * np.diff(rec["lander/position_I"], axis=0),
@@ -138,7 +138,8 @@ def test_a_slack_riser_pulls_only_when_tension_only(riser):
 def test_a_rigid_riser_reproduces_the_single_body_parachute():
     """A vertical descent (80 m/s down, no rotation, the riser on the payload's axis) under a rigid
     riser against the parachute as a drag load at the centre of mass of one body of the payload's and
-    canopy's mass together (205 kg), same trigger, inflation and hold, over 1 s. Nearly uniform air
+    canopy's mass together (205 kg), same trigger and inflation, its drag held over 1 ms as the
+    canopy's is over each 1 ms step, over 1 s. Nearly uniform air
     (scale height 1e5 km: the canopy 16 m above the payload would otherwise see 0.2 % more density at
     7 km) and the deployment in line with the flow make the two the same motion but for the riser's
     stretch: while the drag grows the canopy lags the payload by T / k, and its drag sees the
@@ -149,7 +150,7 @@ def test_a_rigid_riser_reproduces_the_single_body_parachute():
     during the inflation) and ten times smaller at k = 1e6 N/m (found 0.098 of it), and no swing
     (below 1e-6 rad)."""
     tau = {"scale_height_km": 1e5, "velocity_m_s": (0.0, 0.0, -80.0)}
-    _, single = run_in_memory(_scenario([_main()], 1.0, mass_kg=M_P + M_C, **tau))
+    _, single = run_in_memory(_scenario([_main(update_interval_s=1e-3)], 1.0, mass_kg=M_P + M_C, **tau))
     v_single = np.linalg.norm(single["lander/velocity_I"], axis=1)
     assert v_single.max() - v_single.min() > 4.0  # the drag does change the motion
     differences = []
@@ -210,3 +211,53 @@ def test_the_shell_rule_and_the_build_of_a_canopy_vehicle(tmp_path):
     scenario = load_scenario(_check(tmp_path, _canopy(), wheels=wheels))
     choice = choose_build(scenario.vehicles["bus"])
     assert choice.kind == "node" and "parachute canopies ('main')" in choice.reason
+
+
+RISER_FILE = "scenarios/mars_lander_riser.toml"
+
+
+def _riser_file(duration_s):
+    from pathlib import Path
+
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / RISER_FILE)
+    scenario.simulation.duration_s = duration_s
+    return scenario
+
+
+def test_the_mars_riser_file_checks_and_carries_its_stowed_canopy(capsys):
+    """The shipped file passes ``ggncs check`` (which names the canopy) and, shortened to its first
+    20 s (the entry, the canopy stowed), runs with the riser slack and the canopy kept at the riser's
+    attachment point (1 m behind the centre of mass along -x_B) at the parachute load's updates (every
+    0.05 s, which the 0.05 s outputs are)."""
+    from pathlib import Path
+
+    assert main(["check", str(Path(__file__).resolve().parents[1] / RISER_FILE)]) == 0
+    assert "canopy      main: a body of 12 kg on a tension_only riser of 15 m" in capsys.readouterr().out
+    _, rec = run_in_memory(_riser_file(20.0))
+    C_IB = [_matrix(q) for q in rec["lander/q_IB"]]
+    attachment = rec["lander/position_I"] + np.array([C @ [-1.0, 0.0, 0.0] for C in C_IB])
+    assert np.abs(rec[P + "canopy_position_I"] - attachment).max() < 1e-6
+    assert np.all(rec[P + "riser_tension"] == 0.0) and np.all(np.isnan(rec[P + "swing_angle"]))
+
+
+@pytest.mark.slow
+def test_the_mars_riser_file_deploys_its_main_on_the_riser(tmp_path):
+    """The shipped file to 225 s (the main triggered 17 s after the drogue's Mach 2.1 trigger, at
+    217.8 s, inflated over 1 s, then 6 s on the riser), through the CLI's run with its plots: the
+    canopy is placed at the first update at the trigger, the riser snatches to the opening's peak
+    (above the weight of the lander decelerating from 240 m/s: more than 5 kN) and stays taut, the
+    swing about the airflow stays within a few degrees, and the riser plot is drawn."""
+    from ggncs_mb.results import Results
+    from ggncs_mb.runner import run_to_results
+
+    results = Results.load(run_to_results(_riser_file(225.0), tmp_path).results_path)
+    events = {(e["parachute"], e["kind"]): e["time_s"] for e in results.events}
+    t_deploy = events[("main", "parachute_trigger")]
+    assert t_deploy == pytest.approx(events[("drogue", "parachute_trigger")] + 17.0, abs=1e-9)
+    after = results.time > t_deploy + 0.5
+    tension = results[P + "riser_tension"][:, 0]
+    assert tension.max() > 5000.0 and np.all(tension[after] > 0.0)
+    assert np.nanmax(results[P + "swing_angle"][after]) < np.radians(5.0)
+    from ggncs_mb.post.plots import make_plots
+
+    assert [p.name for p in make_plots(results, tmp_path, ["riser"])] == ["riser.png"]

@@ -14,7 +14,7 @@ The model (``[vehicles.X.parachutes.canopy]``, :class:`ggncs_mb.scenario.parachu
   docking contact's push-only law, ``links/contact.py``). ``rigid``: the same connector, built-in
   and bilateral (T = k d + c d' in both senses): a stiff link, not a distance constraint, because
   the explicit solvers the atmospheric cases run with (dopri5, RK44) hold no constraints; the
-  stiffness given should then be high (its period well above the step).
+  stiffness given should then be high, its period still well above the solver's step.
 The riser force acts along the line through its two points: the pair's momentum is exchanged
 exactly and its work is the elastic energy k d^2 / 2 (while stretched; both senses when rigid) and
 the dissipated power (T - k d) d' (c d'^2 while the law is unclamped, k d |d'| while it is clamped
@@ -31,17 +31,22 @@ bag's extraction, the line stretch and the snatch force of the canopy being acce
 payload's speed (the canopy starts at it), and the canopy's attitude and rate during deployment. At
 a release the riser is disconnected and the drag set to zero.
 
-The drag is a held Python load (set at the parachute load's updates, ``update_interval_s``): it
-depends on the tabulated or exponential atmosphere and the parachute's state machine. Its hold is
-stable and accurate while the interval is short against the canopy's time constant
-tau = m_c / (rho CDS v) (the drag's rate of change with the canopy's velocity) and against the
-riser's axial period 2 pi sqrt(mu / k) (mu the reduced mass): a held drag lags the canopy's velocity
-by half an interval, which on the riser's oscillation is a phase lag omega h / 2 that turns the
-drag's damping into excitation as it nears pi / 2. For the Mars main (m_c 30 kg, CDS 300 m^2,
-rho 0.01 kg/m^3, 50-90 m/s: tau 0.1-0.2 s) and a riser of 1e5 N/m (period 0.11 s) an interval of
-0.005 s (0.14 rad of lag) is what ``scenarios/mars_lander_riser.toml`` uses; about 60 us per update.
-The work of the held drag is exact for how it is applied: F_k . (r(t_k+1) - r(t_k)) per hold interval
-(``canopy_aero_work``), so that the energy balance closes to the solver's error.
+The drag is a Python load held over each solver step: exudyn's pre-step function
+(:func:`ggncs_mb.assembly.canopy_step_drag`) sets it from the state at the step's start (it depends
+on the tabulated or exponential atmosphere and the parachute's state machine, which exudyn's
+symbolic functions cannot reach). Not at the parachute load's update instants: a hold must be short
+against the canopy's time constant tau = m_c / (rho CDS v) (the drag's rate of change with the
+canopy's velocity) and against the riser's axial period 2 pi sqrt(mu / k) (mu the reduced mass),
+for a held drag lags the canopy's velocity by half a hold, which on the riser's oscillation is a
+phase lag omega h / 2 that turns the drag's damping into excitation as it nears pi / 2. For the Mars
+main (m_c 12 kg, CDS 113 m^2, rho 0.01-0.02 kg/m^3, 50-210 m/s: tau 0.05-0.2 s) and its riser
+(period 0.1 s) that needs holds of a few ms: an update interval that short would make every few ms
+an update instant from the start of the run (measured: 27 s for the first 230 s of
+``scenarios/mars_lander_riser.toml`` at 5 ms), while the step's hold costs only while a canopy
+flies, about 0.2-0.3 ms a step (the state, a geodetic conversion and the atmosphere; about 1 us a
+step otherwise), and follows the solver's own step (bound it with ``simulation.step_s``, which is
+dopri5's largest step). The work of the held drag is exact for how it is applied: F_k . (r(t_k+1) -
+r(t_k)) per step (``canopy_aero_work``), so that the energy balance closes to the solver's error.
 
 Left out: added (apparent) air mass (a fraction of the enclosed air rho V, about 20 kg for a 20 m
 canopy at Mars's rho 0.01 kg/m^3: of the order of the canopy's own mass, so the canopy's transient
@@ -146,8 +151,10 @@ class CanopyItems:
         return node_state_I(self.mbs, self.node, self.origin_I, self.C_IE)
 
     def state_I(self) -> tuple[FloatArray, FloatArray]:
-        r_I, v_I, _, _ = self.state()
-        return r_I, v_I
+        """(r_I, v_I) of the canopy's centre of mass now (m, m/s)."""
+        get = self.mbs.GetNodeOutput
+        return (self.origin_I + self.C_IE @ np.asarray(get(self.node, _ovt.Position)),
+                self.C_IE @ np.asarray(get(self.node, _ovt.Velocity)))
 
     def _attachment(self, payload: Any) -> tuple[FloatArray, FloatArray]:
         """The attachment point's position and velocity in I (m, m/s) for a payload BodyState."""
@@ -187,8 +194,10 @@ class CanopyItems:
         self.deployed = True
         self.work, self.force_I, self._r_last_I = 0.0, np.zeros(3), r_I
 
-    def set_force(self, force_I: FloatArray) -> None:
-        r_I, _ = self.state_I()
+    def set_force(self, force_I: FloatArray, r_I: FloatArray | None = None) -> None:
+        """The drag (N, in I) from now on; ``r_I``: the canopy's position now, if known."""
+        if r_I is None:
+            r_I, _ = self.state_I()
         self.work += float(self.force_I @ (r_I - self._r_last_I))  # the held force over its interval
         self._r_last_I = r_I
         self.force_I = np.asarray(force_I, dtype=float)
@@ -214,14 +223,18 @@ class CanopyItems:
                 (p + "riser_energy", 1, "J", "", "elastic energy of the riser"),
                 (p + "riser_damping_power", 1, "W", "", "power the riser's damping takes out of the motion"),
                 (p + "swing_angle", 1, "rad", "", "between the riser (payload to canopy) and -v_rel of the payload"),
-                (p + "swing_angle_vertical", 1, "rad", "", "between the riser and the local (geocentric) up")]
+                (p + "swing_angle_vertical", 1, "rad", "", "between the riser and the local (geocentric) up"),
+                (p + "payload_riser_angle", 1, "rad", "", "between the riser and the payload's arm to its attachment "
+                                                          "point (how the payload hangs on it)"),
+                (p + "canopy_tilt", 1, "rad", "", "between the canopy's axis -z_C and the riser"),
+                (p + "canopy_airspeed", 1, "m/s", "", "the canopy's speed relative to the air")]
 
     def sample(self) -> dict[str, FloatArray]:
         p = f"parachute_{self.name}_"
         r_I, v_I, C_IC, omega_C = self.state()
         inertia = np.asarray(self.spec.inertia_C)
         kinetic = 0.5 * self.spec.mass * float(v_I @ v_I) + 0.5 * float(omega_C @ (inertia * omega_C))
-        r_p, v_p, C_IB, omega_B = node_state_I(self.mbs, self.payload_node, self.origin_I, self.C_IE)
+        r_p, v_p, C_IB, _ = node_state_I(self.mbs, self.payload_node, self.origin_I, self.C_IE)
         d_I = self.C_IE @ np.asarray(self.mbs.GetObjectOutput(self.riser_spring, _ovt.Displacement), dtype=float)
         w_I = self.C_IE @ np.asarray(self.mbs.GetObjectOutput(self.riser_spring, _ovt.Velocity), dtype=float)
         length = float(np.linalg.norm(d_I))
@@ -232,8 +245,9 @@ class CanopyItems:
         taut = connected and (self.spec.riser == "rigid" or stretch > 0.0)
         energy = 0.5 * self.spec.riser_stiffness * stretch**2 if taut else 0.0
         power = (tension - self.spec.riser_stiffness * stretch) * rate if taut else 0.0
-        t = self.mbs.systemData.GetTime()
-        v_rel = relative_velocity_I(r_p, v_p, self.rotation.C_FI(t), self.rotation_rate, self.corotating)
+        C_FI = self.rotation.C_FI(self.mbs.systemData.GetTime())
+        v_rel = relative_velocity_I(r_p, v_p, C_FI, self.rotation_rate, self.corotating)
+        airspeed = float(np.linalg.norm(relative_velocity_I(r_I, v_I, C_FI, self.rotation_rate, self.corotating)))
         riser_I = d_I if connected else np.zeros(3)  # from the attachment point to the confluence point
         work = self.work + (float(self.force_I @ (r_I - self._r_last_I)) if connected else 0.0)
         return {p + "canopy_position_I": r_I, p + "canopy_velocity_I": v_I, p + "canopy_q_IC": matrix_to_quat(C_IC),
@@ -242,7 +256,10 @@ class CanopyItems:
                 p + "riser_stretch": np.array([stretch if connected else 0.0]),
                 p + "riser_energy": np.array([energy]), p + "riser_damping_power": np.array([power]),
                 p + "swing_angle": np.array([_angle(riser_I, -v_rel)]),
-                p + "swing_angle_vertical": np.array([_angle(riser_I, r_p)])}
+                p + "swing_angle_vertical": np.array([_angle(riser_I, r_p)]),
+                p + "payload_riser_angle": np.array([_angle(riser_I, C_IB @ self.attachment_B)]),
+                p + "canopy_tilt": np.array([_angle(riser_I, -C_IC[:, 2])]),
+                p + "canopy_airspeed": np.array([airspeed])}
 
 
 def _angle(a: FloatArray, b: FloatArray) -> float:

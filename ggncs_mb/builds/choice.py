@@ -49,8 +49,8 @@ def choose_build(vehicle: Any) -> BuildChoice:
     ports = list(getattr(vehicle, "docking_ports", []))
     ports += [p for p in getattr(vehicle, "parachutes", []) if p.canopy is not None]  # a riser needs a node too
     if (wheels or moving) and not flexible and ports:
-        party = (f"docking ports or parachute canopies ({_names(ports)}) need rigid-body markers, which a kinematic tree (moving in "
-                 "a frame that falls with its centre of mass) cannot carry")
+        party = (f"docking ports or parachute canopies ({_names(ports)}) need rigid-body markers, which a "
+                 "kinematic tree (moving in a frame that falls with its centre of mass) cannot carry")
         if moving:
             return BuildChoice("joints", f"moving joints ({_names(moving)}) and {party}: bodies on revolute joints "
                                          "(maximal coordinates, generalized-alpha)"

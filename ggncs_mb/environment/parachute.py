@@ -24,15 +24,18 @@ update on. Events: dicts ``time_s``, ``kind`` (``parachute_trigger``, ``parachut
 
 A parachute with a canopy body (``canopies``, by name: :class:`CanopyBody`, made by
 ``ggncs_mb/bodies/canopy.py`` from ``[vehicles.X.parachutes.canopy]``) keeps its trigger, inflation and
-events here, but its drag acts on the canopy: at each update, with the density at the canopy's altitude
-and the canopy's own velocity relative to the air; its ``force_I`` channel is then the force on the
-canopy, not part of the load on the central body. The canopy body follows the payload while stowed,
-is placed on its riser at the first update after the trigger and is let go at the release.
+events here, but its drag acts on the canopy, set before every solver step (:meth:`step_drag`, called
+by exudyn's pre-step function) with the drag area of its law at the step's start, the density at the
+canopy's altitude and the canopy's own velocity relative to the air; its ``force_I`` and
+``drag_area_m2`` channels are then the canopy's, not part of the load on the central body. The
+canopy body follows the payload while stowed, is placed on its riser at the first update at or
+after the trigger and is let go at the release.
 
 Left out (without a canopy body): the canopy's moment on the payload (the force acts at the centre of
-mass: no riser geometry, no moment), its mass and added mass; in both: the snatch load and the inflation's force overshoot beyond the law, a drag coefficient that changes
-with Mach or porosity, winds other than co-rotation, and the mission manager's deploy command (not
-wired yet; use ``at_s`` or ``after``).
+mass: no riser geometry, no moment), its mass and added mass; in both: the snatch load and the
+inflation's force overshoot beyond the law, a drag coefficient that changes with Mach or porosity,
+winds other than co-rotation, and the mission manager's deploy command (not wired yet; use
+``at_s`` or ``after``). A canopy body's own left-outs: ``ggncs_mb/bodies/canopy.py``.
 
 Why here and not in ``avionics/``: the parachute is a load of the air on the true state, evaluated and
 held like the other environment loads (the same update instants, the same accelerometer sum); the
@@ -127,8 +130,8 @@ class CanopyBody(Protocol):
     def deploy(self, payload: Any, v_rel_I: FloatArray) -> None:
         """Place the canopy on its riser behind the payload, along -v_rel_I, and connect the riser."""
 
-    def set_force(self, force_I: FloatArray) -> None:
-        """The drag on the canopy (N, in I, at its centre of mass) from now on."""
+    def set_force(self, force_I: FloatArray, r_I: FloatArray | None = None) -> None:
+        """The drag on the canopy (N, in I, at its centre of mass) from now on (``r_I``: its position now)."""
 
     def release(self) -> None:
         """Cut the riser: the canopy flies on alone, without drag."""
@@ -152,6 +155,7 @@ class ParachuteLoad:
 
     def __post_init__(self) -> None:
         self._status = {p.name: _Status() for p in self.parachutes}
+        self._ctx = None  # the last update's EnvironmentContext (step_drag takes its frames and UTC)
 
     def _event_time(self, parachute: str, event: str) -> float | None:
         """The first time of ``parachute``'s ``event`` if it is known (the end of an inflation and the
@@ -225,7 +229,8 @@ class ParachuteLoad:
         status.state = "inflated" if t >= inflated_at - 1e-9 else "inflating"
 
     def evaluate(self, ctx, body) -> tuple[FloatArray, FloatArray]:
-        """(force_I in N at the centre of mass, zero torque_B): advances the triggers to ctx.t first."""
+        """(force_I in N at the centre of mass, zero torque_B): advances the triggers to ctx.t first
+        (and stows, deploys or releases the canopy bodies; their drag is set by :meth:`step_drag`)."""
         lat, lon, alt = ctx.geodetic(body.r_I)
         state = self.atmosphere.state(alt, lat, lon, ctx.utc)
         density = float(state.density)
@@ -235,6 +240,7 @@ class ParachuteLoad:
         sound = float(state.speed_of_sound)
         flight = {"mach": speed / sound if sound > 0.0 else math.inf, "dynamic_pressure": q, "altitude": alt}
         self._advance(ctx.t, flight)
+        self._ctx = ctx
         total = np.zeros(3)
         for spec in self.parachutes:
             status = self._status[spec.name]
@@ -247,7 +253,7 @@ class ParachuteLoad:
         return total, np.zeros(3)
 
     def _canopy_drag(self, ctx, canopy: CanopyBody, status: _Status, payload, v_rel_I: FloatArray) -> FloatArray:
-        """Drive a canopy body through its states; its drag now (N, in I) from its own state."""
+        """Drive a canopy body through its states at an update; the drag it has now (N, in I)."""
         if status.trigger_time is None:
             canopy.stow(payload)
             return np.zeros(3)
@@ -257,13 +263,27 @@ class ParachuteLoad:
             return np.zeros(3)
         if not canopy.deployed:
             canopy.deploy(payload, v_rel_I)
-        r_I, v_I = canopy.state_I()
-        lat, lon, alt = ctx.geodetic(r_I)
-        density = float(self.atmosphere.state(alt, lat, lon, ctx.utc).density)
-        v_rel_c = relative_velocity_I(r_I, v_I, ctx.C_FI, ctx.planet.rotation_rate, self.corotating)
-        force_I = -0.5 * density * status.drag_area * float(np.linalg.norm(v_rel_c)) * v_rel_c
-        canopy.set_force(force_I)
-        return force_I
+        return status.force_I
+
+    def step_drag(self, t: float) -> None:
+        """Set the drag of every flying canopy body for the solver step that starts at t: the drag
+        area of the parachute's law at t, the density at the canopy's altitude and its own velocity
+        relative to the air (from exudyn's state now, the step's start). The planet's orientation
+        and the UTC are the last update's (the co-rotating air's axis moves by precession only; the
+        geodetic altitude does not depend on the longitude)."""
+        ctx = self._ctx
+        for name, canopy in self.canopies.items():
+            if not canopy.deployed or canopy.released:
+                continue
+            spec = next(p for p in self.parachutes if p.name == name)
+            status = self._status[name]
+            status.drag_area = spec.drag_area(t - status.trigger_time)[0]
+            r_I, v_I = canopy.state_I()
+            lat, lon, alt = ctx.geodetic(r_I)
+            density = float(self.atmosphere.state(alt, lat, lon, ctx.utc).density)
+            v_rel = relative_velocity_I(r_I, v_I, ctx.C_FI, ctx.planet.rotation_rate, self.corotating)
+            status.force_I = -0.5 * density * status.drag_area * float(np.linalg.norm(v_rel)) * v_rel
+            canopy.set_force(status.force_I, r_I)
 
     def channel_specs(self) -> list[tuple[str, int, str, str, str]]:
         """(name, size, unit, frame, description) of each parachute's channels."""

@@ -25,6 +25,7 @@ from .gnc_figures import plot_pointing
 from .orbit import ground_track, orbital_energy, osculating_elements, split_longitude
 from .relative_figures import plot_relative, relative_missing
 from .rendezvous_figures import plot_rendezvous, rendezvous_missing
+from .riser_figures import plot_riser, riser_missing
 from .time_axis import time_axis
 from .world_map import world_outline_rings
 
@@ -430,6 +431,7 @@ PLOTTERS: dict[str, Callable[[Results, Path], Path]] = {
     "rendezvous": plot_rendezvous,
     "relative": plot_relative,
     "docking": plot_docking,
+    "riser": plot_riser,
 }
 
 # why a plot cannot be drawn from a results file (None: it can)
@@ -448,6 +450,7 @@ REQUIREMENTS: dict[str, Callable[[Results], str | None]] = {
     "rendezvous": rendezvous_missing,
     "relative": relative_missing,
     "docking": docking_missing,
+    "riser": riser_missing,
 }
 
 
