@@ -34,8 +34,11 @@ def canopies(results: Results) -> list[tuple[str, str]]:
 
 def riser_missing(results: Results) -> str | None:
     """Why the riser plot cannot be drawn (None: it can)."""
-    if not canopies(results):
+    found = canopies(results)
+    if not found:
         return "no parachute canopy body (no parachute_<name>_riser_tension channel)"
+    if not any(np.isfinite(results[f"{owner}/parachute_{chute}_swing_angle"]).any() for owner, chute in found):
+        return "no canopy deployed in this run (its riser never connected)"
     return None
 
 
