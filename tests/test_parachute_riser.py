@@ -164,6 +164,23 @@ def test_a_rigid_riser_reproduces_the_single_body_parachute():
     assert differences[1] < 0.15 * differences[0]
 
 
+def test_a_released_canopy_flies_free():
+    """Released 0.3 s after it inflated (0.6 s): the release event, no riser tension and no drag
+    from then on (its work stops growing), and the canopy falls freely: its velocity changes between
+    two samples 0.1 s apart by the point-mass gravity's -mu r / |r|^3 over them (to 1e-7 m/s, the
+    trapezoidal rule's error on a 2e-6 change of the field over 0.1 s)."""
+    built, rec = run_in_memory(_scenario([_main(_canopy(), release={"at_s": 0.6})], 1.0,
+                                         omega_deg_s=(60.0, 20.0, 0.0)))
+    assert ("parachute_release", 0.6) in [(e["kind"], round(e["time_s"], 9)) for e in run_events(built)]
+    after = rec.t > 0.6 + 1e-9
+    assert np.all(rec[P + "riser_tension"][after] == 0.0) and np.all(rec[P + "force_I"][after] == 0.0)
+    assert np.ptp(rec[P + "canopy_aero_work"][after]) == 0.0 and np.all(rec[P + "state"][after] == 3.0)
+    r, v = rec[P + "canopy_position_I"], rec[P + "canopy_velocity_I"]
+    i, j = np.flatnonzero(after)[[0, 10]]
+    g = [-MU * x / np.linalg.norm(x) ** 3 for x in (r[i], r[j])]
+    assert np.allclose(v[j] - v[i], 0.5 * (g[0] + g[1]) * (rec.t[j] - rec.t[i]), atol=1e-7)
+
+
 def _check(tmp_path, canopy, **vehicle):
     data = scenario_dict()
     data["environment"]["atmosphere"] = {"model": "exponential"}

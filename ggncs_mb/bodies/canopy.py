@@ -29,7 +29,14 @@ v_rel), moving with the attachment point's velocity and no angular rate, and the
 connected: the stretch and its rate start at zero. This leaves out the deployment itself: the
 bag's extraction, the line stretch and the snatch force of the canopy being accelerated to the
 payload's speed (the canopy starts at it), and the canopy's attitude and rate during deployment. At
-a release the riser is disconnected and the drag set to zero.
+a release the riser is disconnected and the drag set to zero (the riser's stored elastic energy
+leaves the balance there: no recoil is modelled).
+
+Solvers: the placement sets the canopy's node coordinates between solver calls, checked with the
+explicit solvers (RK44, dopri5) and run with generalized-alpha, whose numerical damping
+(``spectral_radius``) takes energy out of the riser's axial mode (measured: 1.4e-4 of the kinetic
+energy at deployment in the energy test's case, against 6e-8 with RK44): the issue's 1e-6
+balance is an explicit solver's.
 
 The drag is a Python load held over each solver step: exudyn's pre-step function
 (:func:`ggncs_mb.assembly.canopy_step_drag`) sets it from the state at the step's start (it depends
