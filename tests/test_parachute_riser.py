@@ -98,6 +98,8 @@ def test_the_riser_case_conserves_its_energy_balance():
     assert np.all(tension[:k] == 0.0) and tension.max() > 2000.0
     assert tension[k] < 1e-3  # placed unstretched: the round-off of positions of 6e6 m (1e-9 m) times k
     assert np.all(rec["lander/force_parachutes_I"] == 0.0)  # the drag goes to the canopy, not the payload
+    # the payload feels the riser: its load factor is the tension over its weight at g0 (no other force)
+    assert np.allclose(rec["lander/load_factor"][:, 0], tension / (M_P * 9.80665), rtol=1e-12, atol=1e-12)
     kinds = [e["kind"] for e in run_events(built)]
     assert kinds == ["parachute_trigger", "parachute_inflated"]
 

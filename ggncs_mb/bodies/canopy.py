@@ -215,6 +215,12 @@ class CanopyItems:
         self.mbs.SetObjectParameter(self.riser_spring, "activeConnector", False)
         self.released = True
 
+    def riser_force_on_payload_I(self) -> FloatArray:
+        """The riser's pull on the payload now (N, in I; zero while not connected)."""
+        if not self.deployed or self.released:
+            return np.zeros(3)
+        return self.C_IE @ np.asarray(self.mbs.GetObjectOutput(self.riser_spring, _ovt.Force), dtype=float)
+
     # --- outputs ------------------------------------------------------------------------------------
     def channel_specs(self) -> list[tuple[str, int, str, str, str]]:
         p = f"parachute_{self.name}_"

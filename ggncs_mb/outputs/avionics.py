@@ -74,9 +74,13 @@ def make_truth(built, sc, ctx: EnvironmentContext, state: BodyState) -> Truth:
 
 def non_gravitational_force_I(sc) -> FloatArray:
     """The non-gravitational force on spacecraft ``sc`` now (N, I): its held drag (or aerodynamic load) and radiation
-    pressure and its actuators' force, as held between their updates (what an accelerometer feels)."""
+    pressure and its actuators' force, as held between their updates, and the pull of its parachute canopies'
+    risers now (what an accelerometer feels)."""
     force_I = sum((load.force_I for load in sc.held_loads if load.perturbation.name in NON_GRAVITATIONAL),
                   np.zeros(3))
+    for load in sc.held_loads:
+        for canopy in getattr(load.perturbation, "canopies", {}).values():
+            force_I = force_I + canopy.riser_force_on_payload_I()
     if sc.actuator_load is not None:
         force_I = force_I + sc.actuator_load.force_I
     return force_I
