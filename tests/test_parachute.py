@@ -145,6 +145,7 @@ def _check(tmp_path, parachutes, atmosphere="exponential"):
 
 
 GOOD = {"name": "main", "drag_area_m2": 10.0, "trigger": {"at_s": 1.0}}
+CANOPY = {"mass_kg": 5.0, "diameter_m": 8.0, "riser_length_m": 10.0, "riser_stiffness_N_m": 1e5}  # a body on a riser
 BAD = [
     ("no trigger", [{"name": "main", "drag_area_m2": 10.0}], "vehicles.bus.parachutes[0].trigger",
      "required field is missing"),
@@ -160,6 +161,16 @@ BAD = [
     ("loop", [{**GOOD, "trigger": {"after": {"parachute": "drogue"}}},
               {**GOOD, "name": "drogue", "trigger": {"after": {"parachute": "main", "event": "release"}}}],
      "vehicles.bus", "wait on each other"),
+    ("canopy without inertia or shape", [{**GOOD, "canopy": {k: v for k, v in CANOPY.items() if k != "diameter_m"}}],
+     "vehicles.bus.parachutes[0].canopy", "expected inertia_kg_m2 or diameter_m"),
+    ("unknown riser", [{**GOOD, "canopy": {**CANOPY, "riser": "chain"}}], "vehicles.bus.parachutes[0].canopy.riser",
+     "tension_only"),
+    ("no riser length", [{**GOOD, "canopy": {k: v for k, v in CANOPY.items() if k != "riser_length_m"}}],
+     "vehicles.bus.parachutes[0].canopy.riser_length_m", "required field is missing"),
+    ("zero riser stiffness", [{**GOOD, "canopy": {**CANOPY, "riser_stiffness_N_m": 0.0}}],
+     "vehicles.bus.parachutes[0].canopy.riser_stiffness_N_m", "greater than 0"),
+    ("impossible canopy inertia", [{**GOOD, "canopy": {**CANOPY, "inertia_kg_m2": [1.0, 1.0, 5.0]}}],
+     "vehicles.bus.parachutes[0].canopy", "triangle inequality"),
 ]
 
 

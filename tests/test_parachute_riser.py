@@ -8,7 +8,8 @@ of the forces the solver does not conserve: the held drag forces, summed exactly
 here from its channel by the trapezoidal rule; the single-body parachute load
 (``environment/parachute.py``, tested against the terminal velocity in tests/test_parachute.py)
 for a rigid riser; the placement at deployment from its definition (riser length behind the
-attachment point along -v_rel); field names from the schema.
+attachment point along -v_rel); the shell inertia from its textbook formula (bad canopy tables:
+tests/test_parachute.py).
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from ggncs_mb.builds import choose_build
 from ggncs_mb.cli import main
 from ggncs_mb.runner import run_events
 from ggncs_mb.scenario import load_scenario
-from ggncs_mb.scenario.loader import ScenarioError
 from tests.helpers import make_scenario, run_in_memory, scenario_dict
 
 MU = 3.986004415e14
@@ -192,29 +192,6 @@ def _check(tmp_path, canopy, **vehicle):
     path = tmp_path / "s.toml"
     path.write_text(tomli_w.dumps(data))
     return path
-
-
-BAD = [
-    ("no inertia or shape", {k: v for k, v in _canopy().items() if k != "diameter_m"},
-     "vehicles.bus.parachutes[0].canopy", "expected inertia_kg_m2 or diameter_m"),
-    ("unknown riser", _canopy(riser="chain"), "vehicles.bus.parachutes[0].canopy.riser", "tension_only"),
-    ("no riser length", {k: v for k, v in _canopy().items() if k != "riser_length_m"},
-     "vehicles.bus.parachutes[0].canopy.riser_length_m", "required field is missing"),
-    ("zero stiffness", _canopy(riser_stiffness_N_m=0.0), "vehicles.bus.parachutes[0].canopy.riser_stiffness_N_m",
-     "greater than 0"),
-    ("impossible inertia", _canopy(inertia_kg_m2=[1.0, 1.0, 5.0]), "vehicles.bus.parachutes[0].canopy",
-     "triangle inequality"),
-]
-
-
-@pytest.mark.parametrize(("case", "canopy", "field", "what"), BAD, ids=[b[0] for b in BAD])
-def test_bad_canopies_are_scenario_errors_naming_the_field(tmp_path, case, canopy, field, what, capsys):
-    """Each is refused by ``ggncs check`` (exit status 2) with the field's path and what was expected."""
-    path = _check(tmp_path, canopy)
-    with pytest.raises(ScenarioError) as info:
-        load_scenario(path)
-    assert any(field in m and what in m for m in info.value.messages), info.value.messages
-    assert main(["check", str(path)]) == 2
 
 
 def test_the_shell_rule_and_the_build_of_a_canopy_vehicle(tmp_path):
