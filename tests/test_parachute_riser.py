@@ -79,7 +79,8 @@ def test_the_riser_case_conserves_its_energy_balance():
     deployment (the issue's bound; found 6e-8: RK44's error at 1 ms on the riser's 44 ms period
     and the trapezoidal rule on the damping power at the 10 ms outputs). The drag work is the
     canopy's channel, exact per solver step (the drag is held over each); the canopy placement is checked against its
-    definition (L + lines behind the attachment point along -v_rel, at the attachment point's velocity)."""
+    definition (L + lines behind the attachment point along -v_rel, at the attachment point's velocity,
+    its axis z_C along v_rel and not turning)."""
     scenario = _scenario([_main(_canopy())], 1.0, omega_deg_s=(60.0, 20.0, 0.0))
     built, rec = run_in_memory(scenario)
     k = int(np.argmin(np.abs(rec.t - 0.2)))
@@ -94,6 +95,8 @@ def test_the_riser_case_conserves_its_energy_balance():
     v_att = v + C_IB @ np.cross(rec["lander/omega_B"][k], [0.5, 0.0, 1.0])
     assert np.allclose(rec[P + "canopy_position_I"][k], r_att - 16.0 * v / np.linalg.norm(v), atol=1e-6)
     assert np.allclose(rec[P + "canopy_velocity_I"][k], v_att, atol=1e-9)
+    assert np.allclose(_matrix(rec[P + "canopy_q_IC"][k])[:, 2], v / np.linalg.norm(v), atol=1e-12)  # z_C along v
+    assert np.all(rec[P + "canopy_omega_C"][k] == 0.0)
     tension = rec[P + "riser_tension"][:, 0]
     assert np.all(tension[:k] == 0.0) and tension.max() > 2000.0
     assert tension[k] < 1e-3  # placed unstretched: the round-off of positions of 6e6 m (1e-9 m) times k
