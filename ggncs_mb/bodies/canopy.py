@@ -23,14 +23,14 @@ at zero on a fast retraction), the ``riser_damping_power`` channel.
 Phases: stowed (before the trigger) the canopy is not connected and carries no drag: at every update
 of the parachute load it is put back at the attachment point with the attachment point's velocity
 (it does not load the payload: its mass is left out of the payload's motion until it deploys). At
-the first update at or after the trigger it is placed on its riser, unstretched, straight behind
-the attachment point along -v_rel of the payload (its centre L + lines_length_m back, z_C along
-v_rel), moving with the attachment point's velocity and no angular rate, and the riser is
-connected: the stretch and its rate start at zero. This leaves out the deployment itself: the
-bag's extraction, the line stretch and the snatch force of the canopy being accelerated to the
-payload's speed (the canopy starts at it), and the canopy's attitude and rate during deployment. At
-a release the riser is disconnected and the drag set to zero (the riser's stored elastic energy
-leaves the balance there: no recoil is modelled).
+the first update at or after the trigger it is placed on its riser, unstretched, straight behind the
+attachment point along -v_rel of the payload (its centre L + lines_length_m back, z_C along v_rel;
+straight above it if the payload is at rest in the air), moving with the attachment point's velocity
+and no angular rate, and the riser is connected: the stretch and its rate start at zero. This leaves
+out the deployment itself: the bag's extraction, the line stretch and the snatch force of the canopy
+being accelerated to the payload's speed (the canopy starts at it), and the canopy's attitude and
+rate during deployment. At a release the riser is disconnected and the drag set to zero (the riser's
+stored elastic energy leaves the balance there: no recoil is modelled).
 
 Solvers: the placement sets the canopy's node coordinates between solver calls, checked with the
 explicit solvers (RK44, dopri5) and run with generalized-alpha, whose numerical damping
@@ -194,7 +194,8 @@ class CanopyItems:
 
     def deploy(self, payload: Any, v_rel_I: FloatArray) -> None:
         r_att, v_att = self._attachment(payload)
-        axis = v_rel_I / np.linalg.norm(v_rel_I)
+        speed = float(np.linalg.norm(v_rel_I))
+        axis = v_rel_I / speed if speed > 0.0 else -payload.r_I / np.linalg.norm(payload.r_I)  # still air: above
         r_I = r_att - (self.spec.riser_length + self.spec.lines_length) * axis
         self._set_state(r_I, v_att, frame_along(axis))
         self.mbs.SetObjectParameter(self.riser_spring, "activeConnector", True)
