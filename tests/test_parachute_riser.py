@@ -231,7 +231,7 @@ def test_the_mars_riser_file_checks_and_carries_its_stowed_canopy(capsys):
     from pathlib import Path
 
     assert main(["check", str(Path(__file__).resolve().parents[1] / RISER_FILE)]) == 0
-    assert "canopy      main: a body of 12 kg on a tension_only riser of 15 m" in capsys.readouterr().out
+    assert "canopy      main: a body of 30 kg on a tension_only riser of 20 m" in capsys.readouterr().out
     _, rec = run_in_memory(_riser_file(20.0))
     C_IB = [_matrix(q) for q in rec["lander/q_IB"]]
     attachment = rec["lander/position_I"] + np.array([C @ [-1.0, 0.0, 0.0] for C in C_IB])
@@ -241,21 +241,25 @@ def test_the_mars_riser_file_checks_and_carries_its_stowed_canopy(capsys):
 
 @pytest.mark.slow
 def test_the_mars_riser_file_deploys_its_main_on_the_riser(tmp_path):
-    """The shipped file to 225 s (the main triggered 17 s after the drogue's Mach 2.1 trigger, at
-    217.8 s, inflated over 1 s, then 6 s on the riser), through the CLI's run with its plots: the
-    canopy is placed at the first update at the trigger, the riser snatches to the opening's peak
-    (above the weight of the lander decelerating from 240 m/s: more than 5 kN) and stays taut, the
-    swing about the airflow stays within a few degrees, and the riser plot is drawn."""
+    """The shipped file to 312 s (the main triggered 17 s after the drogue's Mach 2.1 trigger, at
+    306.8 s, inflated over 1 s, then 4 s on the riser; 20 s of wall time here, most of it the entry),
+    through the runner with the riser plot: the canopy is placed at the trigger (an update instant),
+    the riser snatches to the opening's peak (far above the 1350 kg lander's weight of 5 kN: more
+    than 30 kN) and stays taut, the swing about the airflow stays within a few degrees, and the
+    riser plot is drawn."""
     from ggncs_mb.results import Results
     from ggncs_mb.runner import run_to_results
 
-    results = Results.load(run_to_results(_riser_file(225.0), tmp_path).results_path)
+    results = Results.load(run_to_results(_riser_file(312.0), tmp_path).results_path)
     events = {(e["parachute"], e["kind"]): e["time_s"] for e in results.events}
     t_deploy = events[("main", "parachute_trigger")]
     assert t_deploy == pytest.approx(events[("drogue", "parachute_trigger")] + 17.0, abs=1e-9)
+    k = int(np.argmin(np.abs(results.time - t_deploy)))
+    r_att = results["lander/position_I"][k] + _matrix(results["lander/q_IB"][k]) @ [-1.0, 0.0, 0.0]
+    assert np.linalg.norm(results[P + "canopy_position_I"][k] - r_att) == pytest.approx(41.0, abs=1e-6)  # L + lines
     after = results.time > t_deploy + 0.5
     tension = results[P + "riser_tension"][:, 0]
-    assert tension.max() > 5000.0 and np.all(tension[after] > 0.0)
+    assert tension.max() > 30000.0 and np.all(tension[after] > 0.0)
     assert np.nanmax(results[P + "swing_angle"][after]) < np.radians(5.0)
     from ggncs_mb.post.plots import make_plots
 
