@@ -67,7 +67,9 @@ def choose_build(vehicle: Any) -> BuildChoice:
                                      "bodies on revolute joints (maximal coordinates, generalized-alpha)"
                            + (f"; wheels as a gyrostat on the central body ({_names(wheels)})" if wheels else ""))
     if not vehicle.appendages and not wheels:
-        return BuildChoice("node", "a single rigid body")
+        canopies = [p for p in getattr(vehicle, "parachutes", []) if p.canopy is not None]
+        on_risers = f" and its parachute canopies on risers ({_names(canopies)})" if canopies else ""
+        return BuildChoice("node", "a single rigid body" + on_risers)
     reason = (f"appendages ({_names(vehicle.appendages)}) on fixed or locked joints share the central body's node"
               if vehicle.appendages else "no appendages")
     if wheels:

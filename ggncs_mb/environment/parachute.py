@@ -269,8 +269,9 @@ class ParachuteLoad:
         """Set the drag of every flying canopy body for the solver step that starts at t: the drag
         area of the parachute's law at t, the density at the canopy's altitude and its own velocity
         relative to the air (from exudyn's state now, the step's start). The planet's orientation
-        and the UTC are the last update's (the co-rotating air's axis moves by precession only; the
-        geodetic altitude does not depend on the longitude)."""
+        and the UTC are the last update's: the co-rotating air's axis moves by precession only and
+        the geodetic altitude does not depend on the longitude, which is off by the planet's turn
+        since the update (12 m on Mars's surface in 0.05 s: an areoid height changes by millimetres)."""
         ctx = self._ctx
         for name, canopy in self.canopies.items():
             if not canopy.deployed or canopy.released:
