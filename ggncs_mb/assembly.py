@@ -152,6 +152,8 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
         spacecraft_build = build_class(choice.kind).add(ctx, instance, vehicle, hub_mass, hub_inertia, hub_com_G,
                                                         r_I, v_I, quat_to_matrix(q_IB), omega_B)
         held = [spacecraft_build.add_held_load(mbs, p) for p in loads]
+        add_canopies(ctx, spacecraft_build, instance.name, vehicle, loads, r_I, v_I, quat_to_matrix(q_IB), rotation,
+                     planet)
         actuator_load = spacecraft_build.add_actuator_load(mbs) if _has_avionics(vehicle, instance) else None
         built_spacecraft.append(BuiltSpacecraft(instance.name, spacecraft_build, held, actuator_load=actuator_load,
                                                 build_reason=choice.reason))
@@ -159,6 +161,8 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
     built_links = add_links(mbs, {sc.name: sc.build.ports for sc in built_spacecraft}, [*scenario_links, *links],
                             port_positions_B)
 
+    canopy_step_drag(mbs, [p for sc in built_spacecraft for p in (h.perturbation for h in sc.held_loads)
+                           if getattr(p, "canopies", None)], ctx.keep_alive)
     mbs.Assemble()
     for instance, sc in zip(scenario.spacecraft, built_spacecraft, strict=True):
         vehicle = scenario.vehicle_of(instance)
@@ -174,6 +178,51 @@ def build(scenario: Scenario, links: Sequence[LinkSpec] = ()) -> BuiltSystem:
                         ephemeris, probe, ctx.keep_alive, built_links)
     built.system_outputs = system_outputs(built)
     return built
+
+
+def add_canopies(ctx: BuildContext, spacecraft_build: SpacecraftBuild, owner: str, vehicle, loads: list,
+                 r_I: np.ndarray, v_I: np.ndarray, C_IB: np.ndarray, rotation: PlanetRotation, planet: Planet) -> None:
+    """The canopy bodies of the vehicle's parachutes that have a ``canopy`` table
+    (:mod:`ggncs_mb.bodies.canopy`), handed to the vehicle's parachute load, which drives them."""
+    from .bodies.canopy import add_canopy
+    from .environment.parachute import ParachuteLoad
+
+    chutes = [p for p in vehicle.parachutes if p.canopy is not None]
+    load = next((p for p in loads if isinstance(p, ParachuteLoad)), None)
+    if not chutes or load is None:
+        return
+    if spacecraft_build.ports.node is None:
+        raise NotImplementedError("a kinematic-tree spacecraft carries no canopy (builds.choose_build gives it another "
+                                  "build)")
+    for chute in chutes:
+        canopy = add_canopy(ctx, spacecraft_build, owner, chute.name, chute.canopy.spec(), r_I, v_I, C_IB, rotation,
+                            planet.rotation_rate, load.corotating)
+        ctx.keep_alive += canopy.keep_alive
+        load.canopies[chute.name] = canopy
+
+
+def canopy_step_drag(mbs: exu.MainSystem, loads: list, keep_alive: list[Any]) -> None:
+    """exudyn's pre-step function setting the drag of the flying canopy bodies of ``loads`` (parachute
+    loads with canopies) before every solver step (:meth:`ggncs_mb.environment.parachute.ParachuteLoad.step_drag`).
+
+    A Python call per step (not per stage): exudyn calls it with the step's end time and the state at
+    its start, so the drag is held over each step, at the step's start (:mod:`ggncs_mb.bodies.canopy` says
+    why not at update instants). Measured: 0.2-0.3 ms a step while a canopy flies (its state, a
+    geodetic conversion, the atmosphere), about 1 us otherwise."""
+    if not loads:
+        return
+    start = [0.0]
+    canopies = [c for load in loads for c in load.canopies.values()]
+
+    def pre_step(mbs: exu.MainSystem, t: float) -> bool:
+        if any(c.deployed and not c.released for c in canopies):
+            for load in loads:
+                load.step_drag(start[0])
+        start[0] = t
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    keep_alive.append(pre_step)
 
 
 def scenario_link_specs(scenario: Scenario, built_spacecraft: Sequence[BuiltSpacecraft]

@@ -47,9 +47,10 @@ def choose_build(vehicle: Any) -> BuildChoice:
     flexible = [a for a in vehicle.appendages if a.type == "flexible"]
     wheels = list(vehicle.wheels)
     ports = list(getattr(vehicle, "docking_ports", []))
+    ports += [p for p in getattr(vehicle, "parachutes", []) if p.canopy is not None]  # a riser needs a node too
     if (wheels or moving) and not flexible and ports:
-        party = (f"docking ports ({_names(ports)}) need rigid-body markers, which a kinematic tree (moving in "
-                 "a frame that falls with its centre of mass) cannot carry")
+        party = (f"docking ports or parachute canopies ({_names(ports)}) need rigid-body markers, which a "
+                 "kinematic tree (moving in a frame that falls with its centre of mass) cannot carry")
         if moving:
             return BuildChoice("joints", f"moving joints ({_names(moving)}) and {party}: bodies on revolute joints "
                                          "(maximal coordinates, generalized-alpha)"
@@ -66,7 +67,9 @@ def choose_build(vehicle: Any) -> BuildChoice:
                                      "bodies on revolute joints (maximal coordinates, generalized-alpha)"
                            + (f"; wheels as a gyrostat on the central body ({_names(wheels)})" if wheels else ""))
     if not vehicle.appendages and not wheels:
-        return BuildChoice("node", "a single rigid body")
+        canopies = [p for p in getattr(vehicle, "parachutes", []) if p.canopy is not None]
+        on_risers = f" and its parachute canopies on risers ({_names(canopies)})" if canopies else ""
+        return BuildChoice("node", "a single rigid body" + on_risers)
     reason = (f"appendages ({_names(vehicle.appendages)}) on fixed or locked joints share the central body's node"
               if vehicle.appendages else "no appendages")
     if wheels:

@@ -32,11 +32,20 @@ instant, so a mode switch is seen at the parachute's next update). Events: dicts
 (``parachute_trigger``, ``parachute_inflated``, ``parachute_disreef``, ``parachute_release``),
 ``parachute`` and ``stage``, in ``Results.events``.
 
-Left out: the canopy's moment on the payload (the force acts at the centre of mass: no riser
-geometry, no moment), its mass and added mass, the canopy as a separate body (issue 13 item 5),
-the snatch load and the inflation's force overshoot beyond the law, a drag coefficient that changes
-with Mach or porosity, winds other than co-rotation, and a release on a mission mode (the deploy
-command is a trigger only).
+A parachute with a canopy body (``canopies``, by name: :class:`CanopyBody`, made by
+``ggncs_mb/bodies/canopy.py`` from ``[vehicles.X.parachutes.canopy]``) keeps its trigger, inflation and
+events here, but its drag acts on the canopy, set before every solver step (:meth:`step_drag`, called
+by exudyn's pre-step function) with the drag area of its law at the step's start, the density at the
+canopy's altitude and the canopy's own velocity relative to the air; its ``force_I`` and
+``drag_area_m2`` channels are then the canopy's, not part of the load on the central body. The
+canopy body follows the payload while stowed, is placed on its riser at the first update at or
+after the trigger and is let go at the release.
+
+Left out (without a canopy body): the canopy's moment on the payload (the force acts at the centre of
+mass: no riser geometry, no moment), its mass and added mass; in both: the snatch load and the
+inflation's force overshoot beyond the law, a drag coefficient that changes with Mach or porosity,
+winds other than co-rotation, and a release on a mission mode (the deploy command is a trigger
+only). A canopy body's own left-outs: ``ggncs_mb/bodies/canopy.py``.
 
 Why here and not in ``avionics/``: the parachute is a load of the air on the true state, evaluated and
 held like the other environment loads (the same update instants, the same accelerometer sum); the
@@ -53,7 +62,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -117,6 +126,32 @@ class _Status:
     force_I: FloatArray = field(default_factory=lambda: np.zeros(3))
 
 
+class CanopyBody(Protocol):
+    """A canopy as a body of its own (``ggncs_mb/bodies/canopy.py``), as the parachute load drives it."""
+
+    deployed: bool
+    released: bool
+
+    def state_I(self) -> tuple[FloatArray, FloatArray]:
+        """(r_I, v_I) of the canopy's centre of mass now (m, m/s)."""
+
+    def stow(self, payload: Any) -> None:
+        """Put the stowed canopy back with the payload (``payload``: its BodyState)."""
+
+    def deploy(self, payload: Any, v_rel_I: FloatArray) -> None:
+        """Place the canopy on its riser behind the payload, along -v_rel_I, and connect the riser."""
+
+    def set_force(self, force_I: FloatArray, r_I: FloatArray | None = None) -> None:
+        """The drag on the canopy (N, in I, at its centre of mass) from now on (``r_I``: its position now)."""
+
+    def release(self) -> None:
+        """Cut the riser: the canopy flies on alone, without drag."""
+
+    def channel_specs(self) -> list[tuple[str, int, str, str, str]]: ...
+
+    def sample(self) -> dict[str, FloatArray]: ...
+
+
 @dataclass
 class ParachuteLoad:
     """A vehicle's parachutes as one held load on its central body; ``events`` collects their events."""
@@ -130,9 +165,11 @@ class ParachuteLoad:
     # the spacecraft's mission manager (anything with a ``log`` of (t, from_mode, to_mode)), for the
     # mode triggers; None: no GNC, and a mode trigger never fires (``ggncs check`` refuses it)
     mission: Any = None
+    canopies: dict[str, CanopyBody] = field(default_factory=dict)  # parachute name -> its canopy body
 
     def __post_init__(self) -> None:
         self._status = {p.name: _Status() for p in self.parachutes}
+        self._ctx = None  # the last update's EnvironmentContext (step_drag takes its frames and UTC)
 
     def _event_time(self, parachute: str, event: str) -> float | None:
         """The first time of ``parachute``'s ``event`` if it is known (the end of an inflation and the
@@ -210,7 +247,8 @@ class ParachuteLoad:
         status.state = "inflated" if t >= inflated_at - 1e-9 else "inflating"
 
     def evaluate(self, ctx, body) -> tuple[FloatArray, FloatArray]:
-        """(force_I in N at the centre of mass, zero torque_B): advances the triggers to ctx.t first."""
+        """(force_I in N at the centre of mass, zero torque_B): advances the triggers to ctx.t first
+        (and stows, deploys or releases the canopy bodies; their drag is set by :meth:`step_drag`)."""
         lat, lon, alt = ctx.geodetic(body.r_I)
         state = self.atmosphere.state(alt, lat, lon, ctx.utc)
         density = float(state.density)
@@ -220,12 +258,51 @@ class ParachuteLoad:
         sound = float(state.speed_of_sound)
         flight = {"mach": speed / sound if sound > 0.0 else math.inf, "dynamic_pressure": q, "altitude": alt}
         self._advance(ctx.t, flight)
+        self._ctx = ctx
         total = np.zeros(3)
         for spec in self.parachutes:
             status = self._status[spec.name]
+            canopy = self.canopies.get(spec.name)
+            if canopy is not None:
+                status.force_I = self._canopy_drag(ctx, canopy, status, body, v_rel_I)
+                continue
             status.force_I = -q * status.drag_area * v_rel_I / speed if speed > 0.0 else np.zeros(3)
             total = total + status.force_I
         return total, np.zeros(3)
+
+    def _canopy_drag(self, ctx, canopy: CanopyBody, status: _Status, payload, v_rel_I: FloatArray) -> FloatArray:
+        """Drive a canopy body through its states at an update; the drag it has now (N, in I)."""
+        if status.trigger_time is None:
+            canopy.stow(payload)
+            return np.zeros(3)
+        if status.state == "released":
+            if not canopy.released:
+                canopy.release()
+            return np.zeros(3)
+        if not canopy.deployed:
+            canopy.deploy(payload, v_rel_I)
+        return status.force_I
+
+    def step_drag(self, t: float) -> None:
+        """Set the drag of every flying canopy body for the solver step that starts at t: the drag
+        area of the parachute's law at t, the density at the canopy's altitude and its own velocity
+        relative to the air (from exudyn's state now, the step's start). The planet's orientation
+        and the UTC are the last update's: the co-rotating air's axis moves by precession only and
+        the geodetic altitude does not depend on the longitude, which is off by the planet's turn
+        since the update (12 m on Mars's surface in 0.05 s: an areoid height changes by millimetres)."""
+        ctx = self._ctx
+        for name, canopy in self.canopies.items():
+            if not canopy.deployed or canopy.released:
+                continue
+            spec = next(p for p in self.parachutes if p.name == name)
+            status = self._status[name]
+            status.drag_area = spec.drag_area(t - status.trigger_time)[0]
+            r_I, v_I = canopy.state_I()
+            lat, lon, alt = ctx.geodetic(r_I)
+            density = float(self.atmosphere.state(alt, lat, lon, ctx.utc).density)
+            v_rel = relative_velocity_I(r_I, v_I, ctx.C_FI, ctx.planet.rotation_rate, self.corotating)
+            status.force_I = -0.5 * density * status.drag_area * float(np.linalg.norm(v_rel)) * v_rel
+            canopy.set_force(status.force_I, r_I)
 
     def channel_specs(self) -> list[tuple[str, int, str, str, str]]:
         """(name, size, unit, frame, description) of each parachute's channels."""
@@ -234,7 +311,10 @@ class ParachuteLoad:
             out += [(f"parachute_{spec.name}_drag_area_m2", 1, "m^2", "", "drag area CD S, held between updates"),
                     (f"parachute_{spec.name}_state", 1, "", "",
                      "0 stowed, 1 inflating (a stage), 2 fully inflated, 3 released"),
-                    (f"parachute_{spec.name}_force_I", 3, "N", "I", "its drag force, held between updates")]
+                    (f"parachute_{spec.name}_force_I", 3, "N", "I", "its drag force, held between updates"
+                     + (" (on its canopy body)" if spec.name in self.canopies else ""))]
+            if spec.name in self.canopies:
+                out += self.canopies[spec.name].channel_specs()
         return out
 
     def sample(self) -> dict[str, FloatArray]:
@@ -244,4 +324,6 @@ class ParachuteLoad:
             out[f"parachute_{spec.name}_drag_area_m2"] = np.array([status.drag_area])
             out[f"parachute_{spec.name}_state"] = np.array([STATE_CODES[status.state]])
             out[f"parachute_{spec.name}_force_I"] = status.force_I.copy()
+            if spec.name in self.canopies:
+                out.update(self.canopies[spec.name].sample())
         return out
