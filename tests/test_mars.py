@@ -20,6 +20,7 @@ from ggncs_mb.environment.areoid import (
 from ggncs_mb.environment.atmosphere import shipped_table
 from ggncs_mb.environment.planets import EARTH, MARS
 from ggncs_mb.environment.spherical_harmonics import SphericalHarmonicGravity, read_gravity_file
+from ggncs_mb.scenario import scenario_from_dict
 from tests.helpers import make_scenario, scenario_dict
 
 GM, R_REF = MARS.gm, MARS.gravity_radius
@@ -367,3 +368,44 @@ def test_a_mars_run_uses_mars_frames():
     pole = np.array([cd * math.cos(MARS.pole_ra), cd * math.sin(MARS.pole_ra), math.sin(MARS.pole_dec)])
     obliquity = math.degrees(math.acos(pole @ normal / np.linalg.norm(normal)))
     assert obliquity == pytest.approx(25.19, abs=0.01)
+
+
+def test_a_parachute_altitude_trigger_on_mars_is_above_the_areoid(tmp_path):
+    """A body at rest in I 12 km above Mars's north pole falls on the rotation axis (its latitude stays
+    90 deg) through the Mars-GRAM column with a parachute triggered at altitude_below_m = 8 km. The
+    trigger's altitude is the height the atmosphere is read at, above the MOLA areoid (2.0 km above
+    the IAU ellipsoid at the pole): its event is the first parachute update (every 0.05 s) at or
+    after the run's `altitude_areoid` channel crosses 8 km, found here by linear interpolation of the
+    channel between output instants 0.05 s apart (the interpolation's error is micro-seconds at
+    ~120 m/s and 3.7 m/s^2), so within 0.05 s after the crossing. Read as a geodetic height the
+    trigger would fire when the body is 2 km lower, some 13 s later: with height_reference =
+    'ellipsoid' the same trigger fires at the geodetic crossing, more than 10 s after."""
+    from ggncs_mb.results import Results
+    from ggncs_mb.runner import run_to_results
+    from ggncs_mb.scenario.instantiate import make_planet_rotation
+
+    pole_I = make_planet_rotation(make_scenario(central_body={"name": "mars"})).pole_I()
+    r0 = A * (1.0 - F) + 12e3
+    found = {}
+    for reference in ("areoid", "ellipsoid"):
+        data = scenario_dict(
+            central_body={"name": "mars"},
+            environment={"gravity": {"model": "point_mass"},
+                         "atmosphere": {"model": "tabulated", "height_reference": reference}},
+            spacecraft=[{"name": "sat", "vehicle": "bus",
+                         "orbit": {"type": "cartesian", "position_km": list(r0 * pole_I / 1e3),
+                                   "velocity_km_s": [0.0, 0.0, 0.0]}}],
+            simulation={"duration_s": 90.0, "output_step_s": 0.05,
+                        "stop": [{"when": "after_event", "event": "parachute_trigger", "delay_s": 0.1}]})
+        data["vehicles"]["bus"]["parachutes"] = [{"name": "main", "drag_area_m2": 50.0, "inflation_time_s": 1.0,
+                                                  "trigger": {"altitude_below_m": 8000.0}}]
+        outcome = run_to_results(scenario_from_dict(data), tmp_path / reference)
+        res = Results.load(outcome.results_path)
+        t = np.asarray(res.time)
+        height = res["sat/altitude_areoid" if reference == "areoid" else "sat/altitude"][:, 0]
+        k = int(np.argmax(height < 8000.0))
+        crossing = t[k - 1] + (height[k - 1] - 8000.0) / (height[k - 1] - height[k]) * (t[k] - t[k - 1])
+        trigger = next(e["time_s"] for e in res.events if e["kind"] == "parachute_trigger")
+        assert crossing - 1e-6 <= trigger <= crossing + 0.05 + 1e-9, (reference, crossing, trigger)
+        found[reference] = trigger
+    assert found["ellipsoid"] - found["areoid"] > 10.0

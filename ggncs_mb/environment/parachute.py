@@ -13,7 +13,8 @@ The drag force is F_I = -q CDS v_rel / |v_rel| with q = rho |v_rel|^2 / 2 and v_
 to the (co-rotating) atmosphere, at the body's centre of mass.
 
 Triggers (each parachute has one): ``mach_below``, ``dynamic_pressure_below`` (Pa), ``altitude_below``
-(m, geodetic), ``at_s`` (run time), ``after`` another parachute's event (``trigger``, ``inflated``,
+(m, above the surface the atmosphere's heights are given from: the MOLA areoid on Mars, the
+ellipsoid elsewhere), ``at_s`` (run time), ``after`` another parachute's event (``trigger``, ``inflated``,
 ``disreef``, ``release``) plus ``delay_s``, or ``mode``: the mission manager's deploy command, the GNC
 of the spacecraft switching into that mission mode (``mission``, the GNC's mission manager, is set
 when the run is built; its ``log`` of (t, from, to) switches is read). A release (optional) is ``at_s``
@@ -256,7 +257,10 @@ class ParachuteLoad:
         speed = float(np.linalg.norm(v_rel_I))
         q = 0.5 * density * speed**2
         sound = float(state.speed_of_sound)
-        flight = {"mach": speed / sound if sound > 0.0 else math.inf, "dynamic_pressure": q, "altitude": alt}
+        reference = getattr(self.atmosphere, "areoid", None)  # on Mars the heights are above the areoid
+        trigger_altitude = float(reference.height(alt, lat, lon)) if reference is not None else alt
+        flight = {"mach": speed / sound if sound > 0.0 else math.inf, "dynamic_pressure": q,
+                  "altitude": trigger_altitude}
         self._advance(ctx.t, flight)
         self._ctx = ctx
         total = np.zeros(3)

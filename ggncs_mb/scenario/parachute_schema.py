@@ -40,7 +40,8 @@ class TriggerSection(Section):
 
     mach_below: float | None = Field(None, gt=0.0, description="the Mach number falls below this")
     dynamic_pressure_below_pa: float | None = Field(None, gt=0.0, description="q = rho V^2 / 2 falls below this")
-    altitude_below_m: float | None = Field(None, description="the geodetic altitude falls below this")
+    altitude_below_m: float | None = Field(None, description="the altitude (above the atmosphere's height "
+                                           "reference: the areoid on Mars, the ellipsoid elsewhere) falls below this")
     at_s: float | None = Field(None, ge=0.0, description="at this run time")
     after: AfterEventSection | None = Field(None, description="after an event of a parachute plus a delay")
     mode: str | None = Field(None, min_length=1, description="the mission manager's deploy command: when the "
@@ -293,6 +294,9 @@ def start_trigger_warnings(scenario) -> list[str]:
         table = _parachutes_table(sc, k)
         for j, chute, field, attribute, unit in triggers:
             value = float(np.asarray(getattr(flight, attribute)).ravel()[0])
+            if attribute == "altitude" and getattr(atmosphere, "areoid", None) is not None:
+                value = float(atmosphere.areoid.height(value, float(np.ravel(flight.latitude)[0]),
+                                                       float(np.ravel(flight.longitude)[0])))
             threshold = getattr(chute.trigger, field)
             if value < threshold:
                 notes.append(f"{table}.parachutes[{j}].trigger.{field}: spacecraft {sc.name!r} starts at "
