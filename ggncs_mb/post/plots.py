@@ -1,4 +1,4 @@
-"""PNG plots of a results file: ground track, orbital elements, orbital energy, attitude, joints, ...
+"""PNG plots of a results file: ground track, orbital elements, orbital energy, attitude, joints, entry, ...
 
 Each plot has a test of the results (:data:`REQUIREMENTS`): what it needs (its channels, an
 orbit) and, when that is missing, why it is not drawn. :func:`make_plots` draws the scenario's own
@@ -20,6 +20,7 @@ import numpy as np
 from ..results import Results
 from .attitude import rotational_kinetic_energy
 from .docking_figures import docking_missing, plot_docking
+from .entry_figures import descent_missing, entry_missing, plot_descent, plot_entry
 from .figure_files import save_figure
 from .gnc_figures import plot_pointing
 from .orbit import ground_track, orbital_energy, osculating_elements, split_longitude
@@ -430,6 +431,8 @@ PLOTTERS: dict[str, Callable[[Results, Path], Path]] = {
     "rendezvous": plot_rendezvous,
     "relative": plot_relative,
     "docking": plot_docking,
+    "entry": plot_entry,
+    "descent": plot_descent,
 }
 
 # why a plot cannot be drawn from a results file (None: it can)
@@ -448,6 +451,8 @@ REQUIREMENTS: dict[str, Callable[[Results], str | None]] = {
     "rendezvous": rendezvous_missing,
     "relative": relative_missing,
     "docking": docking_missing,
+    "entry": entry_missing,
+    "descent": descent_missing,
 }
 
 

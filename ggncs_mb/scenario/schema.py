@@ -887,7 +887,8 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "joints", "pointing", "relative", "rendezvous", "docking")
+              "power_balance", "elastic", "joints", "pointing", "relative", "rendezvous", "docking", "entry",
+              "descent")
 
 
 class OutputsSection(Section):
