@@ -90,14 +90,18 @@ def plot_entry(results: Results, path: Path) -> Path:
 
 
 def _mark_events(ax, results: Results, name: str, x: np.ndarray, y: np.ndarray) -> None:
+    """A marker per parachute event (its kind's shape, open black) at the sample at or after it."""
     for event in results.events:
-        marker = EVENT_MARKERS.get(event.get("kind", ""))
+        marker = EVENT_MARKERS.get(str(event.get("kind", "")))
         if marker is None or event.get("spacecraft", name) != name:
             continue
         k = int(np.clip(np.searchsorted(results.time, event["time_s"]), 0, len(x) - 1))
         ax.plot(x[k], y[k], marker, color="k", ms=5, mfc="none")
-        ax.annotate(f"{event.get('parachute', '')} {event['kind'].removeprefix('parachute_')}", (x[k], y[k]),
-                    fontsize=6, xytext=(4, 2), textcoords="offset points")
+
+
+def _event_legend(ax) -> None:
+    for kind, marker in EVENT_MARKERS.items():
+        ax.plot([], [], marker, color="k", ms=5, mfc="none", label=kind.replace("_", " "))
 
 
 def plot_descent(results: Results, path: Path) -> Path:
@@ -112,6 +116,7 @@ def plot_descent(results: Results, path: Path) -> Path:
             ax_area.plot(t, _scalar(results, name, channel), lw=1.0,
                          label=f"{name} {channel.removeprefix('parachute_').removesuffix('_drag_area_m2')}")
         ax_speed.plot(t, _scalar(results, name, "airspeed"), lw=1.0, label=name)
+    _event_legend(ax)
     ax.set(xlabel="Mach number [-]", ylabel="geodetic altitude [km]", title="Altitude-Mach")
     ax_area.set(xlabel=t_label, ylabel="drag area CD S [m^2]", title="Parachute drag areas")
     ax_speed.set(xlabel=t_label, ylabel="airspeed [m/s]", title="Speed relative to the atmosphere")
@@ -136,9 +141,15 @@ def descent_comparison(results: Sequence[Results], path: Path, labels: Sequence[
             mach, altitude = _scalar(r, name, "mach"), _scalar(r, name, "altitude") / 1e3
             ax.plot(mach, altitude, lw=1.0, label=label)
             _mark_events(ax, r, name, mach, altitude)
+    _event_legend(ax)
     if max_altitude_km is not None:
         ax.set_ylim(0.0, max_altitude_km)
-    ax.set(xlabel="Mach number", ylabel="geodetic altitude [km]", title="Altitude-Mach for the parachute timings")
+        shown = [float(np.nanmax(_scalar(r, n, "mach")[_scalar(r, n, "altitude") <= max_altitude_km * 1e3]))
+                 for r in results for n in _with(r, DESCENT_CHANNELS)
+                 if np.any(_scalar(r, n, "altitude") <= max_altitude_km * 1e3)]
+        if shown:
+            ax.set_xlim(0.0, 1.05 * max(shown))
+    ax.set(xlabel="Mach number [-]", ylabel="geodetic altitude [km]", title="Altitude-Mach for the parachute timings")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     return figure_files.save_figure(fig, path)
