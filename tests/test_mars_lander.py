@@ -1,12 +1,14 @@
 """The shipped Mars lander scenarios (``scenarios/mars_lander_*.toml``: seed 4.4, Fig. 16), each run
-in full (a few seconds: the descent from 121 km to the ground is 300-340 s of flight).
+in full (the descent from 125 km to the ground is 320 s of flight, a few seconds of wall time).
 
 References: the scenario's own timers as the seed states them (drogue inflated 0.5 s after the Mach
 2.1 trigger, 5.5 s when delayed; released at 17 s or 14 s; main inflated at 18 s or 15 s); the Mach
-crossing from the recorded Mach channel; the impact speed against the terminal velocity
-sqrt(2 m g / (rho CD S)) (Knacke, "Parachute Recovery Systems Design Manual", NWC TP 6575, 1992,
-eq. 5-1's steady form) with the gravity of Mars's J2 field and the centrifugal term of its rotation
-written here from the IAU/GMM-2B constants, and the lag of a descent through air that thickens.
+crossing from the recorded Mach channel; the descent under the main, from its full inflation to the
+ground, integrated here from Newton's law (scipy's solve_ivp): J2 gravity with the GMM-2B constants
+about the IAU pole, the velocity relative to the air turning with Mars at the IAU rate, the drag
+-1/2 rho CD S |v_rel| v_rel of the main and the aeroshell. The inputs taken from the run's models,
+not checked here: the density (Mars-GRAM at the areoid height) and the areoid and Mars's orientation
+that place the ground (tests/test_mars.py checks them).
 """
 
 from __future__ import annotations
@@ -14,9 +16,13 @@ from __future__ import annotations
 import math
 import tomllib
 
+import erfa
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
+from ggncs_mb.assembly import build
+from ggncs_mb.environment.areoid import mola_areoid
 from ggncs_mb.results import Results
 from ggncs_mb.runner import run_to_results
 from tests.helpers import ROOT_SCENARIOS, shipped_scenario
@@ -25,7 +31,7 @@ GM = 4.2828371901284e13  # m^3/s^2, Mars (GMM-2B)
 J2 = 8.745054708184201e-04 * math.sqrt(5.0)  # unnormalised, from GMM-2B's normalised C20
 R_REF = 3397.0e3  # m, GMM-2B's reference radius
 OMEGA = math.radians(350.89198226) / 86400.0  # rad/s, IAU 2009 rotation of Mars
-POLE_RA, POLE_DEC = math.radians(317.68143), math.radians(52.88650)  # IAU 2009 at J2000 (rates: < 0.02 deg here)
+A_MARS, F_MARS = 3396.19e3, (3396.19 - 3376.20) / 3396.19  # IAU 2009 ellipsoid
 
 CASES = {  # file: (release and main trigger after the drogue's trigger, drogue inflated after it)
     "mars_lander_50": (17.0, 0.5), "mars_lander_50_drogue_delayed": (17.0, 5.5),
@@ -38,23 +44,70 @@ def _events(results: Results) -> dict[tuple[str, str], float]:
             if str(e.get("kind", "")).startswith("parachute_")}
 
 
+def _descent_under_the_main(built, t0, r0, v0, mass, cds_main, cd_a, held):
+    """Impact speed relative to the ground of a point mass from (t0, r0, v0) (s, m, m/s in I) to the
+    areoid; with ``held`` the main's drag is evaluated every 0.05 s and the aeroshell's every 0.1 s and
+    held between, as the run applies them (both grids through t0), else continuously."""
+    atmosphere, areoid, rotation = built.probe.atmosphere, mola_areoid(), built.rotation
+    pole = rotation.C_FI(t0).reshape(3, 3)[2]
+
+    def geodetic(t, r):
+        lon, lat, h = erfa.gc2gde(A_MARS, F_MARS, rotation.C_FI(t).reshape(3, 3) @ r)
+        return lat, lon, h
+
+    def drag(t, y, area):
+        r, v = y[:3], y[3:]
+        lat, lon, h = geodetic(t, r)
+        rho = float(np.squeeze(atmosphere.state(h, lat, lon).density))
+        v_rel = v - OMEGA * np.cross(pole, r)
+        return -0.5 * rho * area * np.linalg.norm(v_rel) * v_rel / mass
+
+    def gravity(r):
+        rn = np.linalg.norm(r)
+        z, k = r @ pole, 1.5 * J2 * (R_REF / rn) ** 2
+        return -GM / rn**3 * (r * (1.0 - k * (5.0 * z**2 / rn**2 - 1.0)) + 2.0 * k * z * pole)
+
+    def ground(t, y):
+        lat, lon, h = geodetic(t, y[:3])
+        return float(areoid.height(h, lat, lon))
+    ground.terminal, ground.direction = True, -1
+
+    y, t = np.concatenate([r0, v0]), t0
+    a_main = a_shell = np.zeros(3)
+    for k in range(20000):
+        if held:
+            a_main = drag(t, y, cds_main)
+            if k % 2 == 0:
+                a_shell = drag(t, y, cd_a)
+            sol = solve_ivp(lambda _t, s, a=a_main + a_shell: np.concatenate([s[3:], gravity(s[:3]) + a]),
+                            (t, t + 0.05), y, method="DOP853", rtol=1e-11, atol=1e-8, events=ground)
+        else:
+            sol = solve_ivp(lambda _t, s: np.concatenate([s[3:], gravity(s[:3]) + drag(_t, s, cds_main + cd_a)]),
+                            (t, t + 1.0), y, method="DOP853", rtol=1e-11, atol=1e-8, events=ground)
+        if sol.t_events[0].size:
+            r, v = sol.y_events[0][0][:3], sol.y_events[0][0][3:]
+            return float(np.linalg.norm(v - OMEGA * np.cross(pole, r)))
+        t, y = float(sol.t[-1]), sol.y[:, -1]
+    raise AssertionError("no ground impact")
+
+
 @pytest.mark.parametrize("stem", sorted(CASES))
-def test_mars_lander_timers_and_impact_at_the_terminal_velocity(stem, tmp_path):
+def test_mars_lander_timers_and_the_descent_under_the_main(stem, tmp_path):
     """The drogue fires within one parachute update (0.05 s) of the Mach 2.1 crossing (a cubic through
     the four 0.5 s samples around it: a line is 0.03 s early, Mach's curvature being what it is; the
-    cubic is within 1e-3 s of a 0.01 s-sampled run), the release and the main follow the
-    seed's timers to rounding, and the lander hits the ground at its terminal velocity under the main
-    and the aeroshell, V_t = sqrt(2 m g / (rho (CDS_main + CD A))), within 0.5 %: g the radial
-    gravity of the J2 field, GM/r^2 (1 - 3/2 J2 (R/r)^2 (3 sin^2 phi - 1)), less the centrifugal
-    omega^2 r cos^2 phi (together -0.2 % against GM/r^2); rho at the ground from the density channel
-    (ln rho extrapolated from the last samples); and V = V_t (1 + V_t^2 / (4 g H)), the lag of a body
-    that keeps slowing as the air thickens (V_t ~ exp(h / 2H) falls at V_t^2 / 2H, which a drag
-    excess of 2 m g (V - V_t) / V_t sustains; 1.5 % at 50 m/s, 3.6 % at 80 m/s), H the density's
-    scale height over the last 30 s (1.5-2.5 km). Left: the second-order lag, the 80 m/s cases' last
-    sideways drift (4 m/s) and the hold of the parachute force (0.05 s): found 0.03-0.12 %."""
+    cubic is within 1e-3 s of a 0.01 s-sampled run), the release and the main follow the seed's
+    timers to rounding, and the impact speed of the run's stop record is that of the point-mass
+    descent from the first sample after the main's full inflation, with the drag held as the run holds
+    it, to 5e-4: what is left is the stop's linear interpolation of the velocity inside the 0.5 s
+    output step, |d2v/dt2| dt^2 / 8, the lander still slowing hard at the ground in the delayed cases
+    (found 4e-6 to 1.3e-4). The hold itself: the same descent with continuous drag lands within 0.5 %
+    of it (found 0.1-0.4 %, first order in the 0.05 s interval), the issue's terminal-velocity
+    tolerance. The nominal impact is above the main's terminal velocity at the ground and the delayed
+    one faster still (the seed's sensitivity; its numbers in the files)."""
     release_s, inflated_s = CASES[stem]
     data = tomllib.loads((ROOT_SCENARIOS / f"{stem}.toml").read_text(encoding="utf-8"))
-    outcome = run_to_results(shipped_scenario(stem), tmp_path)
+    scenario = shipped_scenario(stem)
+    outcome = run_to_results(scenario, tmp_path)
     results = Results.load(outcome.results_path)
     events, stop = _events(results), results.stop
     t, mach = results.time, results["lander/mach"][:, 0]
@@ -68,21 +121,22 @@ def test_mars_lander_timers_and_impact_at_the_terminal_velocity(stem, tmp_path):
     assert events[("drogue", "release")] - t_trigger == pytest.approx(release_s, abs=1e-9)
     assert events[("main", "inflated")] - t_trigger == pytest.approx(release_s + 1.0, abs=1e-9)
 
-    assert stop["condition"] == "ground_impact"
+    assert stop["condition"] == "ground_impact" and stop["surface"] == "areoid"
     body = data["vehicles"]["lander"]["body"]
-    mass = body["mass_kg"]
     main = next(p for p in data["vehicles"]["lander"]["parachutes"] if p["name"] == "main")
-    cds = main["drag_area_m2"] + body["surface"]["drag_coefficient"] * body["surface"]["area_m2"]
-    h, rho = results["lander/altitude"][:, 0], results["lander/density"][:, 0]
-    last = t > stop["time_s"] - 30.0
-    slope, intercept = np.polyfit(h[last], np.log(rho[last]), 1)
-    rho_ground, scale_height = math.exp(intercept), -1.0 / slope
-    r_I = results["lander/position_I"][-1]
-    pole_I = np.array([math.cos(POLE_DEC) * math.cos(POLE_RA), math.cos(POLE_DEC) * math.sin(POLE_RA),
-                       math.sin(POLE_DEC)])
-    r = float(np.linalg.norm(r_I))
-    sin_phi = float(r_I @ pole_I) / r
-    g = GM / r**2 * (1.0 - 1.5 * J2 * (R_REF / r) ** 2 * (3.0 * sin_phi**2 - 1.0)) - OMEGA**2 * r * (1.0 - sin_phi**2)
-    v_terminal = math.sqrt(2.0 * mass * g / (rho_ground * cds))
-    expected = v_terminal * (1.0 + v_terminal**2 / (4.0 * g * scale_height))
-    assert stop["impact_speed_m_s"] == pytest.approx(expected, rel=5e-3)
+    cd_a = body["surface"]["drag_coefficient"] * body["surface"]["area_m2"]
+    k0 = int(np.searchsorted(t, events[("main", "inflated")] + 1e-9))
+    built = build(scenario)
+    state = (float(t[k0]), results["lander/position_I"][k0], results["lander/velocity_I"][k0], body["mass_kg"],
+             main["drag_area_m2"], cd_a)
+    held = _descent_under_the_main(built, *state, held=True)
+    assert stop["impact_speed_m_s"] == pytest.approx(held, rel=5e-4)
+    assert _descent_under_the_main(built, *state, held=False) == pytest.approx(held, rel=5e-3)
+
+    r_end = results["lander/position_I"][-1]
+    lon, lat, _ = erfa.gc2gde(A_MARS, F_MARS, built.rotation.C_FI(float(t[-1])).reshape(3, 3) @ r_end)
+    rho_ground = float(np.squeeze(built.probe.atmosphere.state(float(mola_areoid().undulation(lat, lon)), lat,
+                                                                lon).density))
+    g = GM / float(r_end @ r_end)
+    terminal = math.sqrt(2.0 * body["mass_kg"] * g / (rho_ground * (main["drag_area_m2"] + cd_a)))
+    assert stop["impact_speed_m_s"] > 1.02 * terminal
