@@ -140,3 +140,35 @@ def test_mars_lander_timers_and_the_descent_under_the_main(stem, tmp_path):
     g = GM / float(r_end @ r_end)
     terminal = math.sqrt(2.0 * body["mass_kg"] * g / (rho_ground * (main["drag_area_m2"] + cd_a)))
     assert stop["impact_speed_m_s"] > 1.02 * terminal
+
+
+def test_descent_comparison_draws_each_run_with_its_label(tmp_path):
+    """tools/descent_figure.py's figure (seed Fig. 16) from two short runs (the nominal and delayed
+    files cut to 2 s): one altitude-Mach curve per run, labelled with its scenario's name, the
+    parachute-event legend entries, and a PNG written."""
+    import matplotlib.pyplot as plt
+
+    from ggncs_mb.post import entry_figures, figure_files
+
+    figures = []
+    original = figure_files.save_figure
+
+    def record(fig, path, dpi=40):
+        figures.append(fig)
+        return original(fig, path, dpi=dpi)
+
+    runs = []
+    for stem in ("mars_lander_50", "mars_lander_50_drogue_delayed"):
+        data = tomllib.loads((ROOT_SCENARIOS / f"{stem}.toml").read_text(encoding="utf-8"))
+        scenario = shipped_scenario(stem, simulation={**data["simulation"], "duration_s": 2.0})
+        runs.append(Results.load(run_to_results(scenario, tmp_path / stem).results_path))
+    figure_files.save_figure = record
+    try:
+        path = entry_figures.descent_comparison(runs, tmp_path / "fig16.png")
+    finally:
+        figure_files.save_figure = original
+    assert path.exists() and len(figures) == 1
+    labels = [line.get_label() for line in figures[0].axes[0].get_lines()]
+    assert labels[:2] == ["mars_lander_50", "mars_lander_50_drogue_delayed"]
+    assert "parachute trigger" in labels and "parachute release" in labels
+    plt.close("all")
