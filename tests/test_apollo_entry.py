@@ -24,6 +24,8 @@ from scipy.optimize import brentq
 
 from ggncs_mb.environment.aerodatabase import load_aero_table
 from ggncs_mb.environment.us76 import USStandardAtmosphere1976
+from ggncs_mb.results import Results
+from ggncs_mb.runner import run_to_results
 from tests.helpers import ROOT_SCENARIOS, run_in_memory, shipped_scenario
 
 FILE = ROOT_SCENARIOS / "apollo_entry.toml"
@@ -153,8 +155,8 @@ def _point_mass_entry(r0_I, v0_I, mass, area, trim_deg, bank_of_t, t_end, databa
 
 
 @pytest.mark.slow
-def test_the_free_capsule_trims_and_flies_the_point_mass_entry():
-    """The whole file (to Mach 1.5, ~270 s of flight; minutes of wall time: the table's load is held every 2
+def test_the_free_capsule_trims_and_flies_the_point_mass_entry(tmp_path):
+    """The whole file (to Mach 1.5, 262 s of flight; about 2 min of wall time: the table's load is held every 2
     ms, see the file). While the dynamic pressure is above 2 kPa and the flight hypersonic (Mach above
     5, down to 28 km) the angle of attack stays within 1.5 deg of the table's trim (-20 deg) and its
     mean within 0.05 deg of it; the sideslip within 5 deg (found 0.85 deg, 0.005 deg and 3.0 deg: the
@@ -167,7 +169,8 @@ def test_the_free_capsule_trims_and_flies_the_point_mass_entry():
     and drag turning with it) and the 2 ms hold. Found on 2026-12-22: 18.62 g at 226.2 s and 35.46 km
     against the point mass's 18.53 g at 226.0 s and 35.57 km."""
     data = _file()
-    _, rec = run_in_memory(shipped_scenario("apollo_entry"))
+    rec = Results.load(run_to_results(shipped_scenario("apollo_entry"), tmp_path).results_path)
+    assert rec.stop["condition"] == "mach_below"
     q = rec["capsule/dynamic_pressure"][:, 0]
     alpha = np.degrees(rec["capsule/angle_of_attack"][:, 0])
     beta = np.degrees(rec["capsule/sideslip"][:, 0])
@@ -181,9 +184,10 @@ def test_the_free_capsule_trims_and_flies_the_point_mass_entry():
     bank = np.unwrap(rec["capsule/bank_angle"][:, 0])
     t3, load3, h3 = _point_mass_entry(rec["capsule/position_I"][0], rec["capsule/velocity_I"][0],
                                       data["vehicles"]["capsule"]["body"]["mass_kg"], database.reference_area_m2,
-                                      -20.0, lambda t: float(np.interp(t, rec.t, bank)), float(rec.t[-1]), database)
+                                      -20.0, lambda t: float(np.interp(t, rec.time, bank)), float(rec.time[-1]),
+                                      database)
     n6 = rec["capsule/load_factor"][:, 0]
     k6, k3 = int(np.nanargmax(n6)), int(np.argmax(load3))
     assert n6[k6] == pytest.approx(load3[k3], rel=0.02)
-    assert rec.t[k6] == pytest.approx(t3[k3], abs=1.0)
+    assert rec.time[k6] == pytest.approx(t3[k3], abs=1.0)
     assert rec["capsule/altitude"][k6, 0] == pytest.approx(h3[k3], abs=500.0)
