@@ -56,9 +56,10 @@ def _entry():
 def test_ballistic_entry_matches_allen_and_eggers():
     """The peak deceleration, its altitude and V(h) within 0.5 % (the issue's tolerance) of the closed
     form. What is left between them: the hold of the drag over 2.5 ms, first order in the interval (found
-    1.3e-4 in V and 2.5e-4 in the peak, a ~ V^2, with 2 ms; half that with 1 ms), the curvature of the big
-    planet (0.2 m of altitude, 3e-5 of density) and for the peak its sampling every 50 ms (a parabola
-    through the largest sample and its neighbours, the peak being 2 s wide: 6e-6 in its altitude)."""
+    1.6e-4 in V and 3.2e-4 in the peak, a ~ V^2; 1.3e-4 and 2.5e-4 with 2 ms, half that with 1 ms), the
+    curvature of the big planet (0.2 m of altitude, 3e-5 of density) and for the peak its sampling every
+    50 ms (a parabola through the largest sample and its neighbours, the peak being 2 s wide: 5e-6 in its
+    altitude)."""
     _, rec = run(_entry())
     beta, sin_g = MASS / (CD * AREA), math.sin(GAMMA)
     r = np.linalg.norm(rec["capsule/position_I"], axis=1)
