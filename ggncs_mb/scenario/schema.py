@@ -900,7 +900,8 @@ class SimulationSection(Section):
 
 
 PLOT_NAMES = ("ground_track", "orbital_elements", "energy", "attitude", "altitude", "eclipse", "perturbations",
-              "power_balance", "elastic", "joints", "pointing", "relative", "rendezvous", "docking", "riser")
+              "power_balance", "elastic", "joints", "pointing", "relative", "rendezvous", "docking", "riser",
+              "entry", "descent")
 
 
 class OutputsSection(Section):
