@@ -59,13 +59,22 @@ def _scalar(results: Results, name: str, channel: str) -> np.ndarray:
     return np.asarray(results[f"{name}/{channel}"], dtype=float)[:, 0]
 
 
+def _height(results: Results, name: str) -> tuple[np.ndarray, str]:
+    """(altitude in m, its axis label): above the MOLA areoid where the run has it (Mars: the surface
+    its atmosphere and ground impact are given from), else geodetic."""
+    if "altitude_areoid" in results.channels[name]:
+        return _scalar(results, name, "altitude_areoid"), "altitude above the areoid [km]"
+    return _scalar(results, name, "altitude"), "geodetic altitude [km]"
+
+
 def plot_entry(results: Results, path: Path) -> Path:
     """Altitude-velocity, aerodynamic angles (seed Fig. 15), heat flux, heat load, load factor, Mach."""
     fig, axes = plt.subplots(3, 2, figsize=(12, 10))
     t, t_label = time_axis(results.time)
+    height_label = "geodetic altitude [km]"
     for name in _with(results, ENTRY_CHANNELS):
-        axes[0, 0].plot(_scalar(results, name, "airspeed") / 1e3, _scalar(results, name, "altitude") / 1e3, lw=1.0,
-                        label=name)
+        height, height_label = _height(results, name)
+        axes[0, 0].plot(_scalar(results, name, "airspeed") / 1e3, height / 1e3, lw=1.0, label=name)
         for channel, style in (("angle_of_attack", "-"), ("sideslip", "--"), ("bank_angle", ":")):
             axes[0, 1].plot(t, np.degrees(_scalar(results, name, channel)), style, lw=0.8,
                             label=f"{name} {channel.replace('_', ' ')}")
@@ -75,7 +84,7 @@ def plot_entry(results: Results, path: Path) -> Path:
         axes[2, 0].plot(t, _scalar(results, name, "load_factor"), lw=1.0, label=name)
         if "mach" in results.channels[name]:
             axes[2, 1].plot(t, _scalar(results, name, "mach"), lw=1.0, label=name)
-    axes[0, 0].set(xlabel="velocity relative to the atmosphere [km/s]", ylabel="geodetic altitude [km]",
+    axes[0, 0].set(xlabel="velocity relative to the atmosphere [km/s]", ylabel=height_label,
                    title="Altitude-velocity")
     axes[0, 1].set(xlabel=t_label, ylabel="angle [deg]", title="Angle of attack, sideslip, bank angle")
     axes[1, 0].set(xlabel=t_label, ylabel="heat flux [W/cm^2]", title="Sutton-Graves stagnation-point heat flux")
@@ -108,8 +117,10 @@ def plot_descent(results: Results, path: Path) -> Path:
     """Altitude against Mach number with the parachute events (seed Fig. 16); drag areas and speed."""
     fig, (ax, ax_area, ax_speed) = plt.subplots(1, 3, figsize=(15, 5))
     t, t_label = time_axis(results.time)
+    height_label = "geodetic altitude [km]"
     for name in _with(results, DESCENT_CHANNELS):
-        mach, altitude = _scalar(results, name, "mach"), _scalar(results, name, "altitude") / 1e3
+        height, height_label = _height(results, name)
+        mach, altitude = _scalar(results, name, "mach"), height / 1e3
         ax.plot(mach, altitude, lw=1.0, label=name)
         _mark_events(ax, results, name, mach, altitude)
         for channel in _parachute_areas(results, name):
@@ -117,7 +128,7 @@ def plot_descent(results: Results, path: Path) -> Path:
                          label=f"{name} {channel.removeprefix('parachute_').removesuffix('_drag_area_m2')}")
         ax_speed.plot(t, _scalar(results, name, "airspeed"), lw=1.0, label=name)
     _event_legend(ax)
-    ax.set(xlabel="Mach number [-]", ylabel="geodetic altitude [km]", title="Altitude-Mach")
+    ax.set(xlabel="Mach number [-]", ylabel=height_label, title="Altitude-Mach")
     ax_area.set(xlabel=t_label, ylabel="drag area CD S [m^2]", title="Parachute drag areas")
     ax_speed.set(xlabel=t_label, ylabel="airspeed [m/s]", title="Speed relative to the atmosphere")
     for a in (ax, ax_area, ax_speed):
@@ -132,24 +143,26 @@ def descent_comparison(results: Sequence[Results], path: Path, labels: Sequence[
     """The altitude-Mach curves of several runs on one figure (seed Fig. 16), with each run's impact
     speed in its label when it stopped on ground impact; ``max_altitude_km`` crops the view."""
     fig, ax = plt.subplots(figsize=(8, 6))
+    height_label = "geodetic altitude [km]"
     for k, r in enumerate(results):
         for name in _with(r, DESCENT_CHANNELS):
             label = labels[k] if labels is not None else r.scenario().scenario.name
             stop = r.stop or {}
             if "impact_speed_m_s" in stop:
                 label += f" (impact {stop['impact_speed_m_s']:.1f} m/s)"
-            mach, altitude = _scalar(r, name, "mach"), _scalar(r, name, "altitude") / 1e3
+            height, height_label = _height(r, name)
+            mach, altitude = _scalar(r, name, "mach"), height / 1e3
             ax.plot(mach, altitude, lw=1.0, label=label)
             _mark_events(ax, r, name, mach, altitude)
     _event_legend(ax)
     if max_altitude_km is not None:
         ax.set_ylim(0.0, max_altitude_km)
-        shown = [float(np.nanmax(_scalar(r, n, "mach")[_scalar(r, n, "altitude") <= max_altitude_km * 1e3]))
+        shown = [float(np.nanmax(_scalar(r, n, "mach")[_height(r, n)[0] <= max_altitude_km * 1e3]))
                  for r in results for n in _with(r, DESCENT_CHANNELS)
-                 if np.any(_scalar(r, n, "altitude") <= max_altitude_km * 1e3)]
+                 if np.any(_height(r, n)[0] <= max_altitude_km * 1e3)]
         if shown:
             ax.set_xlim(0.0, 1.05 * max(shown))
-    ax.set(xlabel="Mach number [-]", ylabel="geodetic altitude [km]", title="Altitude-Mach for the parachute timings")
+    ax.set(xlabel="Mach number [-]", ylabel=height_label, title="Altitude-Mach for the parachute timings")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     return figure_files.save_figure(fig, path)
