@@ -156,18 +156,18 @@ def _point_mass_entry(r0_I, v0_I, mass, area, trim_deg, bank_of_t, t_end, databa
 
 @pytest.mark.slow
 def test_the_free_capsule_trims_and_flies_the_point_mass_entry(tmp_path):
-    """The whole file (to Mach 1.5, 262 s of flight; about 2 min of wall time: the table's load is held every 2
-    ms, see the file). While the dynamic pressure is above 2 kPa and the flight hypersonic (Mach above
-    5, down to 28 km) the angle of attack stays within 1.5 deg of the table's trim (-20 deg) and its
-    mean within 0.05 deg of it; the sideslip within 5 deg (found 0.85 deg, 0.005 deg and 3.0 deg: the
-    oscillation grows as the pressure falls after the peak, with no pitch damping in the table; above
-    Mach 20 it is 0.2 deg). The peak load factor, its time and its altitude against the 3-DOF point-mass
-    entry at the trim angle flown at the run's own bank angle (its recorded history: the free capsule's
-    bank is not constant, the local vertical turning under it, 120 deg at the start and 115 deg at the
-    peak; at a constant 120 deg the point mass peaks at 20.5 g, 10 % above): within 2 %, 1 s and 500 m,
-    for the capsule's oscillation about the trim (a few tenths of a degree in alpha and beta, its lift
-    and drag turning with it) and the 2 ms hold. Found on 2026-12-22: 18.62 g at 226.2 s and 35.46 km
-    against the point mass's 18.53 g at 226.0 s and 35.57 km."""
+    """The whole file (to Mach 1.5, 262 s of flight; about 20 s of wall time: the table's load is held every 20 ms
+    at the midpoint attitude, see the file). While the dynamic pressure is above 2 kPa and the flight
+    hypersonic (Mach above 5, down to 28 km) the angle of attack stays within 1.5 deg of the table's trim
+    (-20 deg) and its mean within 0.05 deg of it; the sideslip within 5 deg (found 0.16 deg, 0.005 deg and
+    0.58 deg; with the sample hold at 2 ms 0.85, 0.005 and 3.0 deg: the oscillation grows as the pressure
+    falls after the peak, with no pitch damping in the table). The peak load factor, its time and its
+    altitude against the 3-DOF point-mass entry at the trim angle flown at the run's own bank angle (its
+    recorded history: the free capsule's bank is not constant, the local vertical turning under it, 120 deg
+    at the start and 115 deg at the peak; at a constant 120 deg the point mass peaks at 20.5 g, 10 % above):
+    within 2 %, 1 s and 500 m, for the capsule's oscillation about the trim (a few tenths of a degree in
+    alpha and beta, its lift and drag turning with it) and the 20 ms hold. Found on 2026-12-22: 18.56 g at
+    226.1 s and 35.53 km against the point mass's 18.53 g at 226.0 s and 35.57 km."""
     data = _file()
     rec = Results.load(run_to_results(shipped_scenario("apollo_entry"), tmp_path).results_path)
     assert rec.stop["condition"] == "mach_below"

@@ -43,6 +43,9 @@ class AerodynamicsSection(Section):
     out_of_range: Literal["clamp", "stop"] = Field(
         "stop", description="outside the table: stop the run naming the variable, or hold the edge values")
     update_interval_s: float = Field(0.1, gt=0.0, description="the load is evaluated this often and held between")
+    hold: Literal["midpoint", "sample"] = Field(
+        "midpoint", description="the attitude each held evaluation takes: half an interval on at the body's rate "
+        "(no negative pitch damping from the hold), or the update's own (environment/aero_load.py)")
 
     @model_validator(mode="after")
     def _one_table(self) -> AerodynamicsSection:

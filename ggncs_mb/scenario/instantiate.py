@@ -322,7 +322,8 @@ def make_aero_load(scenario: Scenario, body: RigidBodySection, aerodynamics: Aer
     com_G = body.mass_properties(base_dir)[2]
     reference_B = np.asarray(aerodynamics.position_G_m, dtype=float) + C_GT @ database.moment_reference_B_m - com_G
     return AerodynamicLoad(shared["atmosphere"], database, C_GT, reference_B,
-                           scenario.environment.atmosphere.corotating, aerodynamics.update_interval_s)
+                           scenario.environment.atmosphere.corotating, aerodynamics.update_interval_s,
+                           hold=aerodynamics.hold)
 
 
 # GM of the planets' systems (DE421, Folkner et al. 2008, km^3/s^2 -> m^3/s^2)
