@@ -633,6 +633,9 @@ def parser() -> argparse.ArgumentParser:
                             "(as the importer's bar_rotary_inertia=True; Simcenter 2022 runs have it)")
     modes.add_argument("--save", metavar="FILE", help="write the imported mode set (SI) to this .h5 file")
     modes.set_defaults(func=cmd_modes)
+    from .campaign.cli import add_parsers as add_campaign_parsers
+
+    add_campaign_parsers(sub)
     for command in sub.choices.values():  # also after the command; SUPPRESS keeps the top level's value
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of a failure")
