@@ -8,7 +8,7 @@ import copy
 from typing import Any
 
 from ..scenario.loader import ScenarioError, load_scenario, missing_files, scenario_from_dict
-from .sampling import PathError, base_scenario, run_count, run_inputs, set_value
+from .sampling import PathError, base_scenario, base_value, run_count, run_inputs, set_value
 from .schema import Campaign, CampaignError
 
 
@@ -34,6 +34,8 @@ def campaign_problems(campaign: Campaign, runs: range | None = None) -> list[str
     for i, p in enumerate(campaign.parameters):
         try:
             set_value(copy.deepcopy(base), p.path, 0.0)
+            if p.scale:
+                base_value(campaign, p.path, base)
         except PathError as exc:
             problems.append(f"parameters[{i}].path: {exc}")
     if problems:

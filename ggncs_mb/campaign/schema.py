@@ -56,15 +56,16 @@ class CampaignSection(Section):
     @model_validator(mode="after")
     def _runs_for_the_design(self) -> CampaignSection:
         if self.design in ("monte_carlo", "sobol") and self.runs is None:
-            raise PydanticCustomError("campaign", "runs: required with design = '{design}'", {"design": self.design})
+            raise PydanticCustomError("scenario", "campaign.runs: required with design = '{design}'",
+                                      {"design": self.design})
         if self.design == "grid" and self.runs is not None:
-            raise PydanticCustomError("campaign", "runs: not with design = 'grid' (the runs are the Cartesian "
+            raise PydanticCustomError("scenario", "campaign.runs: not with design = 'grid' (the runs are the Cartesian "
                                       "product of the grid parameters' values)", {})
         if self.design == "sobol" and self.runs & (self.runs - 1):
-            raise PydanticCustomError("campaign", "runs: expected a power of 2 with design = 'sobol' (got {runs})",
-                                      {"runs": self.runs})
+            raise PydanticCustomError("scenario", "campaign.runs: expected a power of 2 with design = 'sobol' "
+                                      "(got {runs})", {"runs": self.runs})
         if self.sobol_second_order and self.design != "sobol":
-            raise PydanticCustomError("campaign", "sobol_second_order: only with design = 'sobol'", {})
+            raise PydanticCustomError("scenario", "campaign.sobol_second_order: only with design = 'sobol'", {})
         return self
 
 
