@@ -635,7 +635,13 @@ def parser() -> argparse.ArgumentParser:
     modes.set_defaults(func=cmd_modes)
     from .campaign.cli import add_parsers as add_campaign_parsers
 
-    add_campaign_parsers(sub)
+    campaign_sub = add_campaign_parsers(sub)  # run, resume, check, table
+    try:  # the report helper's module (issue 14): `ggncs campaign report`
+        from .campaign.report import add_report_parser
+    except ImportError:
+        pass
+    else:
+        add_report_parser(campaign_sub)
     for command in sub.choices.values():  # also after the command; SUPPRESS keeps the top level's value
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of a failure")
