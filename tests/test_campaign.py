@@ -24,10 +24,11 @@ from ggncs_mb.campaign.sampling import PathError, draws, get_value, run_count, r
 from ggncs_mb.campaign.schema import CampaignError, load_campaign, parse_campaign
 from ggncs_mb.campaign.store import output_folder, read_records, start_folder, write_record, write_table
 from ggncs_mb.cli import main
-from tests.helpers import run_in_memory, scenario_dict
+from tests.helpers import scenario_dict
 
 R_POLE = 6356752.314245
 INFLATION_S = 0.4
+STOP_DELAY_S = 3.0
 
 
 def _base(duration_s: float = 8.0) -> dict:
@@ -42,7 +43,9 @@ def _base(duration_s: float = 8.0) -> dict:
         spacecraft=[{"name": "lander", "vehicle": "capsule",
                      "orbit": {"type": "cartesian", "position_km": [0.0, 0.0, (R_POLE + 3000.0) / 1e3],
                                "velocity_km_s": [0.0, 0.0, -0.02]}}],
-        simulation={"duration_s": duration_s, "output_step_s": 0.5})
+        simulation={"duration_s": duration_s, "output_step_s": 0.5,
+                    "stop": [{"when": "after_event", "event": "parachute_inflated", "parachute": "main",
+                              "delay_s": STOP_DELAY_S}]})
 
 
 CAMPAIGN = """
@@ -104,9 +107,13 @@ def test_a_run_keeps_what_the_same_scenario_run_by_hand_gives(tmp_path):
     chute["drag_area_m2"] = 20.0 * values["vehicles.capsule.parachutes[0].drag_area_m2"]
     data["environment"]["atmosphere"]["rho0_kg_m3"] = values["environment.atmosphere.rho0_kg_m3"]
     data["simulation"]["seed"] = record["seed"]
+    from ggncs_mb.assembly import build
+    from ggncs_mb.results import MemoryRecorder
     from ggncs_mb.scenario import scenario_from_dict
+    from ggncs_mb.simulation import Simulation
 
-    _, rec = run_in_memory(scenario_from_dict(data))
+    rec = MemoryRecorder()
+    assert Simulation(build(scenario_from_dict(data))).run(rec).status == "stopped"
     out = record["outputs"]
     assert record["inputs"]["vehicles.capsule.parachutes[0].drag_area_m2"] == chute["drag_area_m2"]
     assert out["out:lander/velocity_I[2]:final"] == rec["lander/velocity_I"][-1, 2]
@@ -117,6 +124,8 @@ def test_a_run_keeps_what_the_same_scenario_run_by_hand_gives(tmp_path):
     assert t_inflated == pytest.approx(chute["trigger"]["at_s"] + INFLATION_S, abs=0.05 + 1e-9)
     assert out["out:parachute_inflated:main:lander/velocity_I[2]"] == pytest.approx(
         np.interp(t_inflated, rec.t, rec["lander/velocity_I"][:, 2]), rel=1e-12)
+    assert out["stop:condition"] == "after_event" and rec.t[-1] < 8.0  # the stop ended it, its record kept
+    assert out["stop:time_s"] == pytest.approx(t_inflated + STOP_DELAY_S, abs=0.5)  # at an output instant
 
 
 def test_the_draws_follow_their_distributions_and_depend_on_master_seed_and_run_only(tmp_path):
@@ -198,6 +207,43 @@ high = 60.0
     assert got == [(10.0, 1.0), (10.0, 2.0), (20.0, 1.0), (20.0, 2.0), (30.0, 1.0), (30.0, 2.0)]
     masses = {draws(campaign, k)["vehicles.capsule.body.mass_kg"] for k in range(6)}
     assert len(masses) == 6 and all(40.0 <= m <= 60.0 for m in masses)
+
+
+def test_a_sobol_design_maps_salibs_saltelli_rows_through_each_inverse_cdf(tmp_path):
+    """design = 'sobol', N = 8, D = 2: N (D + 2) = 32 runs, run k being row k of SALib's Saltelli sample
+    (sobol.sample, scrambled, seeded with the master seed, called here directly) mapped by each parameter's
+    inverse CDF (scipy's ppf: uniform, and a normal)."""
+    from SALib.sample import sobol
+
+    text = """
+[campaign]
+name = "sobol"
+scenario = "base.toml"
+design = "sobol"
+runs = 8
+seed = 11
+[[parameters]]
+path = "vehicles.capsule.parachutes[0].trigger.at_s"
+distribution = "uniform"
+low = 0.5
+high = 3.0
+[[parameters]]
+path = "vehicles.capsule.body.mass_kg"
+distribution = "normal"
+mean = 50.0
+std = 2.0
+"""
+    campaign = load_campaign(_write(tmp_path, text))
+    assert run_count(campaign) == 32
+    rows = sobol.sample({"num_vars": 2, "names": ["a", "b"], "bounds": [[0.0, 1.0]] * 2}, 8,
+                        calc_second_order=False, scramble=True, seed=11)
+    for k in (0, 5, 31):
+        got = list(draws(campaign, k).values())
+        assert got[0] == pytest.approx(0.5 + 2.5 * rows[k, 0], rel=1e-15)
+        assert got[1] == pytest.approx(stats.norm.ppf(rows[k, 1], 50.0, 2.0), rel=1e-15)
+    assert main(["campaign", "check", str(tmp_path / "c.toml")]) == 0
+    with pytest.raises(CampaignError, match=r"campaign\.runs: expected a power of 2"):
+        parse_campaign(text.replace("runs = 8", "runs = 10"))
 
 
 def test_scenario_paths_read_and_set_dotted_keys_and_list_indices():

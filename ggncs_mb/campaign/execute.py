@@ -95,6 +95,8 @@ def run_one(campaign: Campaign, k: int, out_dir: str | Path | None = None,
             from ..runner import run_to_results
 
             outcome = run_to_results(scenario, Path(out_dir) / "runs" / f"run_{k:06d}", keep_failed=True)
+            if outcome.summary.status == "interrupted":
+                raise KeyboardInterrupt
             results = Results.load(outcome.results_path)
             t, source, events, stop = results.time, results, results.events, results.stop
         else:
@@ -106,6 +108,8 @@ def run_one(campaign: Campaign, k: int, out_dir: str | Path | None = None,
             built = build(scenario)
             source = MemoryRecorder()
             summary = Simulation(built).run(source, progress=False)
+            if summary.status == "interrupted":  # Ctrl-C in a serial run: no record, the campaign stops
+                raise KeyboardInterrupt
             t, events, stop = source.t, run_events(built), summary.stop
         record["outputs"] = summarize(campaign, t, source, events, stop)
         diverged = [name for name, v in record["outputs"].items()
