@@ -404,6 +404,22 @@ def test_records_are_written_whole_and_the_table_has_the_documented_columns(tmp_
     assert frame["in:environment.atmosphere.rho0_kg_m3"][1] == inputs["environment.atmosphere.rho0_kg_m3"]
 
 
+def test_save_results_writes_each_runs_hdf5_and_keeps_the_same_values(tmp_path):
+    """save_results = true: run 1 writes runs/run_000001/<name>.h5 (the scenario's own results file, readable
+    by Results.load) and its record's values equal those of the same run kept in memory, to the bit (the
+    file stores the float64 samples as computed)."""
+    from ggncs_mb.results import Results
+
+    path = _write(tmp_path, CAMPAIGN.format(runs=2).replace("seed = 20261222", "seed = 20261222\nsave_results = true"))
+    campaign = load_campaign(path)
+    folder = output_folder(campaign)
+    saved = run_one(campaign, 1, folder)
+    h5 = folder / "runs" / "run_000001" / "test.h5"
+    assert Results.load(h5).metadata["status"] == "stopped"
+    campaign.campaign.save_results = False
+    assert _without_wall(saved) == _without_wall(run_one(campaign, 1, folder))
+
+
 def test_parse_errors_name_the_source():
     with pytest.raises(CampaignError, match=r"^x\.toml: TOML syntax error"):
         parse_campaign("[campaign", "x.toml")

@@ -41,7 +41,7 @@ def make_client(stack: ExitStack, scheduler: str | None = None, workers: int | N
     from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
-        return stack.enter_context(Client(scheduler))
+        return stack.enter_context(Client(scheduler, timeout="20s"))
     cluster = stack.enter_context(LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
                                                processes=True, dashboard_address=None))
     return stack.enter_context(Client(cluster))
