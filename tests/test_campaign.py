@@ -327,7 +327,8 @@ def test_a_failing_run_is_recorded_and_the_campaign_goes_on(tmp_path):
 def test_a_campaign_on_one_worker_gives_the_serial_runs_bit_for_bit(tmp_path):
     """`ggncs campaign run --workers 1` (a LocalCluster of one process) against run_one called here in this
     process for the same runs: the records (inputs, seeds, kept values) equal to the bit; a run into the
-    same folder again is refused (resume is the way), a changed campaign file is refused at resume."""
+    same folder again is refused (resume is the way); a resume with nothing missing runs nothing; a changed
+    base scenario or campaign file is refused at resume."""
     path = _write(tmp_path, CAMPAIGN.format(runs=4))
     campaign = load_campaign(path)
     assert main(["campaign", "run", str(path), "--workers", "1", "-q"]) == 0
@@ -335,6 +336,10 @@ def test_a_campaign_on_one_worker_gives_the_serial_runs_bit_for_bit(tmp_path):
     got = {k: _without_wall(r) for k, r in read_records(folder).items()}
     assert got == _serial(campaign, range(4))
     assert main(["campaign", "run", str(path), "-q"]) == 2
+    assert main(["campaign", "resume", str(path), "-q"]) == 0  # nothing missing: no run, the table again
+    (tmp_path / "base.toml").write_text(tomli_w.dumps(_base(duration_s=7.0)))
+    assert main(["campaign", "resume", str(path), "-q"]) == 2
+    (tmp_path / "base.toml").write_text(tomli_w.dumps(_base()))
     path.write_text(CAMPAIGN.format(runs=5))
     assert main(["campaign", "resume", str(path), "-q"]) == 2
 

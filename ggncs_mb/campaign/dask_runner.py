@@ -55,10 +55,12 @@ def run_campaign(campaign: Campaign, folder: Path, runs: Sequence[int], client: 
     from dask.distributed import as_completed
     from tqdm import tqdm
 
+    if not runs:
+        return CampaignOutcome(folder, write_table(campaign, folder), 0, 0)
     base = base_scenario(campaign)
     failed = 0
     with ExitStack() as stack:
-        if client is None and runs:
+        if client is None:
             client = make_client(stack, scheduler, workers)
         futures = {client.submit(run_one, campaign, k, str(folder), base, pure=False, key=f"run-{k:06d}-"
                                  f"{campaign.digest[:12]}-{os.getpid()}-{id(stack)}"): k for k in runs}

@@ -4,11 +4,12 @@ Each run's record is written as it arrives, to a temporary file then ``os.replac
 a Ctrl-C or a killed process leaves every finished run's record whole and no partial one. The table is
 rebuilt from the records (at the end of a run, by ``ggncs campaign table``). ``campaign.json`` holds the
 campaign file's text and SHA-256, the master seed and the package version; a resume refuses a folder
-whose campaign file changed.
+whose campaign file or base scenario file changed (the scenario's own included files are not hashed).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -74,9 +75,14 @@ def start_folder(campaign: Campaign, folder: Path, resume: bool) -> None:
     """Write ``campaign.json`` (a new campaign), or check it against the file (a resume, or a run into a
     folder that already holds records: refused unless it is the same campaign file)."""
     meta_path = folder / "campaign.json"
+    try:
+        scenario_digest = hashlib.sha256(campaign.scenario_path.read_bytes()).hexdigest()
+    except OSError:
+        scenario_digest = None  # refused with its field by the check
     meta = {"name": campaign.campaign.name, "campaign_file": str(campaign.path), "campaign_text": campaign.text,
-            "campaign_sha256": campaign.digest, "master_seed": campaign.campaign.seed,
-            "runs": run_count(campaign), "design": campaign.campaign.design, "ggncs_mb_version": __version__}
+            "campaign_sha256": campaign.digest, "scenario_sha256": scenario_digest,
+            "master_seed": campaign.campaign.seed, "runs": run_count(campaign), "design": campaign.campaign.design,
+            "ggncs_mb_version": __version__}
     if meta_path.exists():
         try:
             old = json.loads(meta_path.read_text(encoding="utf-8"))
@@ -85,6 +91,9 @@ def start_folder(campaign: Campaign, folder: Path, resume: bool) -> None:
         if old.get("campaign_sha256") != campaign.digest:
             raise CampaignStateError(f"{meta_path}: holds the results of another version of {campaign.path} (its "
                                      "text changed since); run it into a new output folder (-o) or restore the file")
+        if old.get("scenario_sha256", scenario_digest) != scenario_digest:
+            raise CampaignStateError(f"{meta_path}: holds the results of another version of the base scenario "
+                                     f"{campaign.scenario_path} (it changed since); run into a new output folder (-o)")
         return
     if resume:
         raise CampaignStateError(f"{folder}: no campaign.json; nothing to resume (use 'ggncs campaign run')")
