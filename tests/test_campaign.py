@@ -280,6 +280,10 @@ BAD = [
      "parameters[1].path: vehicles.capsule.parachutes[0].drag_areaa: not in the base scenario"),
     ("trigger.at_s", "trigger.at_ss", "parameters[0] (vehicles.capsule.parachutes[0].trigger.at_ss): run 0's value "),
     ("trigger.at_s", "trigger.at_ss", "trigger.at_ss: unknown key; did you mean 'at_s'?"),
+    ('"lander/altitude"]', '"lander/altitud"]', "keep.final: no channel 'lander/altitud' in the runs' results; "
+                                                "did you mean 'lander/altitude'?"),
+    ('"lander/velocity_I[2]"] }', '"lander/velocity_I[3]"] }', "keep.at_events[0].channels: 'lander/velocity_I[3]': "
+                                                              "lander/velocity_I has 3 components"),
     ("low = 0.5", "low = -3.0", "parameters[0] (vehicles.capsule.parachutes[0].trigger.at_s): run "),
 ]
 

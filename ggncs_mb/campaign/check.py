@@ -5,6 +5,7 @@ campaign whose dispersions reach values the scenario refuses still runs, those r
 from __future__ import annotations
 
 import copy
+import difflib
 from typing import Any
 
 from ..scenario.loader import ScenarioError, load_scenario, missing_files, scenario_from_dict
@@ -58,6 +59,32 @@ def campaign_problems(campaign: Campaign, runs: range | None = None) -> list[str
         if not problems:
             problems.append(f"parameters: run {k}'s values together are refused by the scenario: {'; '.join(refused)}")
         break  # the first run with a refused value; the others are likely the same story
+    if not problems and (runs is None or 0 in runs) and run_count(campaign) > 0:
+        problems += channel_problems(campaign, run_inputs(campaign, 0, base)[1])
+    return problems
+
+
+def channel_problems(campaign: Campaign, data: dict[str, Any]) -> list[str]:
+    """'keep...: no channel' for every kept 'SC/CH[i]' run k's system does not have (built, not run)."""
+    from ..assembly import build
+    from ..simulation import Simulation
+
+    scenario = scenario_from_dict(data, str(campaign.scenario_path))
+    scenario._base_dir = campaign.scenario_path.parent
+    widths = {f"{sc}/{spec.name}": spec.width for sc, specs in Simulation(build(scenario)).channels().items()
+              for spec in specs}
+    keep = campaign.keep
+    named = [("keep.final", n) for n in keep.final] + [("keep.extrema", n) for n in keep.extrema]
+    named += [(f"keep.at_events[{i}].channels", n) for i, a in enumerate(keep.at_events) for n in a.channels]
+    problems = []
+    for where, name in named:
+        key, _, index = name.partition("[")
+        if key not in widths:
+            close = difflib.get_close_matches(key, list(widths), n=1)
+            problems.append(f"{where}: no channel {key!r} in the runs' results"
+                            + (f"; did you mean {close[0]!r}?" if close else ""))
+        elif index and not (index.rstrip("]").isdigit() and int(index.rstrip("]")) < widths[key]):
+            problems.append(f"{where}: {name!r}: {key} has {widths[key]} components (indices 0 to {widths[key] - 1})")
     return problems
 
 
