@@ -177,3 +177,22 @@ def test_report_of_a_monte_carlo_table_counts_failures_and_ranks_by_spearman(tmp
 def test_report_refuses_a_folder_without_a_table(tmp_path):
     with pytest.raises(ReportError, match=r"runs\.parquet"):
         make_report(tmp_path)
+
+
+def test_cli_campaign_report_writes_the_report_and_refuses_bad_options(tmp_path, capsys):
+    """``ggncs campaign report FOLDER -o DIR``: exit 0 and the files; a bad option or folder: exit 2, named."""
+    from ggncs_mb.cli import main
+
+    folder = tmp_path / "c"
+    folder.mkdir()
+    n = 20
+    pd.DataFrame({"run": np.arange(n), "seed": np.arange(n), "status": ["ok"] * (n - 1) + ["failed"],
+                  "error": [""] * (n - 1) + ["x"], "wall_s": 1.0, "in:p": np.arange(n, dtype=float),
+                  "stop:speed_m_s": np.arange(n, dtype=float) ** 2}).to_parquet(folder / "runs.parquet")
+    assert main(["campaign", "report", str(folder), "-o", str(tmp_path / "r"), "--no-plots"]) == 0
+    assert "1 failed" in capsys.readouterr().out
+    assert (tmp_path / "r" / "summary.md").is_file()
+    assert main(["campaign", "report", str(folder / "runs.parquet"), "--confidence", "1.5"]) == 2
+    assert "--confidence" in capsys.readouterr().err
+    assert main(["campaign", "report", str(tmp_path / "nothing")]) == 2
+    assert "nothing" in capsys.readouterr().err

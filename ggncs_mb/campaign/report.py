@@ -239,13 +239,15 @@ def make_report(target: str | Path, out_dir: str | Path | None = None, percentil
     import pandas as pd
 
     table, folder = load_table(target)
+    if not 0.0 < confidence < 1.0:
+        raise ReportError(f"--confidence: expected a value in (0, 1), got {confidence}")
     campaign = read_campaign(folder)
     out = Path(out_dir) if out_dir is not None else folder / "report"
     out.mkdir(parents=True, exist_ok=True)
     ps = sorted(set(DEFAULT_PERCENTILES) | {float(p) for p in campaign.percentiles} | {float(p) for p in percentiles})
     bad = [p for p in ps if not 0.0 < p < 100.0]
     if bad:
-        raise ReportError(f"percentiles must be in (0, 100), got {bad}")
+        raise ReportError(f"--percentiles: expected values in (0, 100), got {bad}")
     ok = (table["status"] == "ok").to_numpy()
     n_total, n_failed = len(table), int((~ok).sum())
     notes = [f"{n_total} runs, {n_failed} failed (excluded)" + (
