@@ -517,40 +517,6 @@ def _craig_bampton_modes(path: Path, units: str | None) -> int:
     return 0
 
 
-def cmd_campaign_report(args: argparse.Namespace) -> int:
-    """``ggncs campaign report``: statistics, sensitivity and figures of a campaign's runs.parquet."""
-    from .campaign.report import ReportError, make_report
-
-    try:
-        report = make_report(args.target, args.output, percentiles=args.percentiles or (),
-                             confidence=args.confidence, plots=not args.no_plots)
-    except ReportError as exc:
-        raise UserError(str(exc)) from None
-    for note in report.notes:
-        print(note)
-    print(f"report: {report.files[2].parent} ({len(report.files)} files: summary.md, summary.csv, "
-          "sensitivity.csv and the figures)")
-    return 0
-
-
-def add_campaign_report_parser(campaign_sub: argparse._SubParsersAction) -> None:
-    """The ``report`` subcommand of ``ggncs campaign`` (its other subcommands: run, resume, check)."""
-    report = campaign_sub.add_parser(
-        "report", help="histograms, scatter plots, percentiles with intervals and sensitivity of a campaign",
-        description="Read a campaign's runs.parquet (its output folder, or the table file) and write summary.md "
-                    "and summary.csv (per output: mean, std, the 5/50/95 %% percentiles and those asked, each with "
-                    "a distribution-free order-statistic confidence interval), sensitivity.csv (Spearman rank "
-                    "correlation and p-value per input, ranked; first and total Sobol' indices when the design is "
-                    "'sobol'), and hist_*.png / scatter_*.png. Failed runs are counted and left out.")
-    report.add_argument("target", metavar="FOLDER_OR_FILE", help="the campaign's output folder or its runs.parquet")
-    report.add_argument("-o", "--output", metavar="DIR", help="report folder (default: report/ beside the table)")
-    report.add_argument("--percentiles", type=float, nargs="+", metavar="P",
-                        help="percentiles besides 5, 50 and 95 (in (0, 100))")
-    report.add_argument("--confidence", type=float, default=0.95, help="the intervals' confidence (default 0.95)")
-    report.add_argument("--no-plots", action="store_true", help="tables only")
-    report.set_defaults(func=cmd_campaign_report)
-
-
 def parser() -> argparse.ArgumentParser:
     from .scenario.schema import PLOT_NAMES
 
@@ -667,10 +633,12 @@ def parser() -> argparse.ArgumentParser:
                             "(as the importer's bar_rotary_inertia=True; Simcenter 2022 runs have it)")
     modes.add_argument("--save", metavar="FILE", help="write the imported mode set (SI) to this .h5 file")
     modes.set_defaults(func=cmd_modes)
-    campaign = sub.add_parser("campaign", help="many runs of a scenario with dispersed parameters",
-                              description="Campaigns: run, resume, check and report (issue 14).")
-    campaign_sub = campaign.add_subparsers(dest="campaign_command", metavar="COMMAND", required=True)
-    add_campaign_report_parser(campaign_sub)
+    # the campaign helper's ggncs_mb/campaign/cli.py add_parsers(sub) makes this parser (run, resume, check,
+    # table) and returns its subparsers; at the merge: add_report_parser(add_campaign_parsers(sub))
+    from .campaign.report import add_report_parser
+
+    add_report_parser(sub.add_parser("campaign", help="dispersion campaigns and sweeps of many runs on Dask")
+                      .add_subparsers(dest="campaign_command", required=True, metavar="ACTION"))
     for command in sub.choices.values():  # also after the command; SUPPRESS keeps the top level's value
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of a failure")

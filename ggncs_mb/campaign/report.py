@@ -31,6 +31,7 @@ distribution-free ones).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import re
@@ -382,3 +383,37 @@ def _plots(out: Path, outputs: dict, in_values: dict, ok: np.ndarray, ps: list[f
             plt.close(fig)
             files.append(path)
     return files
+
+
+def cmd_campaign_report(args: argparse.Namespace) -> int:
+    """``ggncs campaign report``: statistics, sensitivity and figures of a campaign's runs.parquet."""
+    from ..cli import UserError
+
+    try:
+        report = make_report(args.target, args.output, percentiles=args.percentiles or (),
+                             confidence=args.confidence, plots=not args.no_plots)
+    except ReportError as exc:
+        raise UserError(str(exc)) from None
+    for note in report.notes:
+        print(note)
+    print(f"report: {report.files[2].parent} ({len(report.files)} files: summary.md, summary.csv, "
+          "sensitivity.csv and the figures)")
+    return 0
+
+
+def add_report_parser(actions: argparse._SubParsersAction) -> None:
+    """The ``report`` subcommand of ``ggncs campaign`` (its other subcommands: run, resume, check)."""
+    report = actions.add_parser(
+        "report", help="histograms, scatter plots, percentiles with intervals and sensitivity of a campaign",
+        description="Read a campaign's runs.parquet (its output folder, or the table file) and write summary.md "
+                    "and summary.csv (per output: mean, std, the 5/50/95 %% percentiles and those asked, each with "
+                    "a distribution-free order-statistic confidence interval), sensitivity.csv (Spearman rank "
+                    "correlation and p-value per input, ranked; first and total Sobol' indices when the design is "
+                    "'sobol'), and hist_*.png / scatter_*.png. Failed runs are counted and left out.")
+    report.add_argument("target", metavar="FOLDER_OR_FILE", help="the campaign's output folder or its runs.parquet")
+    report.add_argument("-o", "--output", metavar="DIR", help="report folder (default: report/ beside the table)")
+    report.add_argument("--percentiles", type=float, nargs="+", metavar="P",
+                        help="percentiles besides 5, 50 and 95 (in (0, 100))")
+    report.add_argument("--confidence", type=float, default=0.95, help="the intervals' confidence (default 0.95)")
+    report.add_argument("--no-plots", action="store_true", help="tables only")
+    report.set_defaults(func=cmd_campaign_report)
