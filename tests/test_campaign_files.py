@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 pytest.importorskip("ggncs_mb.campaign.execute", reason="the campaign runner (helper 'campaign')")
@@ -34,7 +35,6 @@ def _shortened(name: str, tmp_path: Path, runs: int | None, duration_s: float) -
 
 
 def _run(path: Path, runs: list[int]):
-    import pandas as pd
     from ggncs_mb.campaign.check import check_campaign
     from ggncs_mb.campaign.execute import run_one
     from ggncs_mb.campaign.sampling import base_scenario
