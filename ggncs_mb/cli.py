@@ -633,12 +633,6 @@ def parser() -> argparse.ArgumentParser:
                             "(as the importer's bar_rotary_inertia=True; Simcenter 2022 runs have it)")
     modes.add_argument("--save", metavar="FILE", help="write the imported mode set (SI) to this .h5 file")
     modes.set_defaults(func=cmd_modes)
-    # the campaign helper's ggncs_mb/campaign/cli.py add_parsers(sub) makes this parser (run, resume, check,
-    # table) and returns its subparsers; at the merge: add_report_parser(add_campaign_parsers(sub))
-    from .campaign.report import add_report_parser
-
-    add_report_parser(sub.add_parser("campaign", help="dispersion campaigns and sweeps of many runs on Dask")
-                      .add_subparsers(dest="campaign_command", required=True, metavar="ACTION"))
     for command in sub.choices.values():  # also after the command; SUPPRESS keeps the top level's value
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of a failure")

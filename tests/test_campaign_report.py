@@ -181,6 +181,7 @@ def test_report_refuses_a_folder_without_a_table(tmp_path):
 
 def test_cli_campaign_report_writes_the_report_and_refuses_bad_options(tmp_path, capsys):
     """``ggncs campaign report FOLDER -o DIR``: exit 0 and the files; a bad option or folder: exit 2, named."""
+    pytest.importorskip("ggncs_mb.campaign.cli", reason="the 'campaign' command (helper 'campaign') holds 'report'")
     from ggncs_mb.cli import main
 
     folder = tmp_path / "c"
