@@ -432,3 +432,44 @@ def test_save_results_writes_each_runs_hdf5_and_keeps_the_same_values(tmp_path):
 def test_parse_errors_name_the_source():
     with pytest.raises(CampaignError, match=r"^x\.toml: TOML syntax error"):
         parse_campaign("[campaign", "x.toml")
+
+
+def test_kept_time_histories_are_written_beside_each_record(tmp_path, capsys):
+    """`[keep] histories` through `ggncs campaign run --workers 1`: each run's
+    runs/run_<k>.histories.npz holds the output times and the chosen channels (a whole channel, and one
+    component) equal to the bit to the same run's scenario run here by hand (run 2's values set in its
+    dict: the reference shares the simulator, not the campaign machinery); a channel the runs do not
+    have is refused at check naming keep.histories."""
+    from ggncs_mb.assembly import build
+    from ggncs_mb.campaign.store import read_histories
+    from ggncs_mb.results import MemoryRecorder
+    from ggncs_mb.scenario import scenario_from_dict
+    from ggncs_mb.simulation import Simulation
+
+    text = CAMPAIGN.format(runs=3) + 'histories = ["lander/position_I", "lander/velocity_I[2]"]\n'
+    path = _write(tmp_path, text)
+    campaign = load_campaign(path)
+    assert main(["campaign", "run", str(path), "--workers", "1", "-q"]) == 0
+    folder = output_folder(campaign)
+    assert sorted(read_records(folder)) == [0, 1, 2]
+    kept = read_histories(folder, 2)
+    record = read_records(folder)[2]
+    values = draws(campaign, 2)
+    data = _base()
+    chute = data["vehicles"]["capsule"]["parachutes"][0]
+    chute["trigger"]["at_s"] = values["vehicles.capsule.parachutes[0].trigger.at_s"]
+    chute["drag_area_m2"] = 20.0 * values["vehicles.capsule.parachutes[0].drag_area_m2"]
+    data["environment"]["atmosphere"]["rho0_kg_m3"] = values["environment.atmosphere.rho0_kg_m3"]
+    data["simulation"]["seed"] = record["seed"]
+    rec = MemoryRecorder()
+    Simulation(build(scenario_from_dict(data))).run(rec)
+    assert set(kept) == {"time", "lander/position_I", "lander/velocity_I[2]"}
+    np.testing.assert_array_equal(kept["time"], rec.t)
+    np.testing.assert_array_equal(kept["lander/position_I"], rec["lander/position_I"])
+    np.testing.assert_array_equal(kept["lander/velocity_I[2]"], rec["lander/velocity_I"][:, 2])
+
+    bad = _write(tmp_path, CAMPAIGN.format(runs=3) + 'histories = ["lander/no_such_channel"]\n')
+    capsys.readouterr()
+    assert main(["campaign", "check", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "keep.histories" in err and "no_such_channel" in err and "Traceback" not in err, err

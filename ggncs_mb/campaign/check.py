@@ -76,6 +76,7 @@ def channel_problems(campaign: Campaign, data: dict[str, Any]) -> list[str]:
     keep = campaign.keep
     named = [("keep.final", n) for n in keep.final] + [("keep.extrema", n) for n in keep.extrema]
     named += [(f"keep.at_events[{i}].channels", n) for i, a in enumerate(keep.at_events) for n in a.channels]
+    named += [("keep.histories", n) for n in keep.histories]
     problems = []
     for where, name in named:
         key, _, index = name.partition("[")

@@ -12,8 +12,10 @@ memory (or to ``runs/run_<k>/<name>.h5`` with ``save_results``) and summarizes w
   link).
 
 A run that raises (a value the scenario refuses, a solver failure) or whose kept final values are not
-finite (a diverged run) gives a record of status 'failed' with the error; the campaign goes on. Left
-out: chosen time histories (keep ``save_results`` for them), extrema between output samples.
+finite (a diverged run) gives a record of status 'failed' with the error; the campaign goes on.
+``[keep] histories``: the chosen channels at every output sample and their times, carried in the
+record's ``histories`` (arrays) to the client, which writes them beside the record
+(:func:`..store.write_record`). Left out: extrema between output samples.
 """
 
 from __future__ import annotations
@@ -112,6 +114,10 @@ def run_one(campaign: Campaign, k: int, out_dir: str | Path | None = None,
                 raise KeyboardInterrupt
             t, events, stop = source.t, run_events(built), summary.stop
         record["outputs"] = summarize(campaign, t, source, events, stop)
+        if campaign.keep.histories:
+            record["histories"] = {"time": np.asarray(t, dtype=float)} | {
+                name: channel_values(source, name) if "[" in name else np.asarray(source[name], dtype=float)
+                for name in campaign.keep.histories}
         diverged = [name for name, v in record["outputs"].items()
                     if name.endswith(":final") and not math.isfinite(v)]
         if diverged:

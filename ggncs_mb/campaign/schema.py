@@ -142,10 +142,12 @@ class Keep(Section):
     at_events: list[AtEvent] = []
     stop: bool = True
     events: bool = True
+    histories: list[str] = Field([], description="channels kept whole, at every output sample, in "
+                                 "runs/run_<k>.histories.npz beside the run's record ('SC/CH' or 'SC/CH[i]')")
 
     @model_validator(mode="after")
     def _channel_names(self) -> Keep:
-        names = [*self.final, *self.extrema, *(c for a in self.at_events for c in a.channels)]
+        names = [*self.final, *self.extrema, *(c for a in self.at_events for c in a.channels), *self.histories]
         bad = [n for n in names if "/" not in n.split("[")[0]]
         if bad:
             raise PydanticCustomError("campaign", "{names}: expected 'SPACECRAFT/CHANNEL'", {"names": ", ".join(bad)})

@@ -16,6 +16,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import __version__
 from .sampling import run_count
 from .schema import Campaign
@@ -53,10 +55,42 @@ def record_path(folder: Path, k: int) -> Path:
     return folder / "runs" / f"{RECORD_PREFIX}{k:06d}.json"
 
 
+def histories_path(folder: Path, k: int) -> Path:
+    return folder / "runs" / f"{RECORD_PREFIX}{k:06d}.histories.npz"
+
+
 def write_record(folder: Path, record: dict[str, Any]) -> Path:
-    path = record_path(folder, int(record["run"]))
-    _write_atomic(path, json.dumps(record, sort_keys=True))
+    """Run k's record as ``runs/run_<k>.json``; its kept time histories (``record["histories"]``, arrays
+    by channel name and ``time``) first, as ``runs/run_<k>.histories.npz``, so that a record on disk
+    always has its histories (both atomic; a kill between them leaves histories and no record: the
+    run is redone)."""
+    k = int(record["run"])
+    histories = record.get("histories")
+    if histories:
+        _write_atomic_npz(histories_path(folder, k), histories)
+    path = record_path(folder, k)
+    _write_atomic(path, json.dumps({key: v for key, v in record.items() if key != "histories"}, sort_keys=True))
     return path
+
+
+def _write_atomic_npz(path: Path, arrays: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **{name: np.asarray(value) for name, value in arrays.items()})
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def read_histories(folder: Path, k: int) -> dict[str, np.ndarray]:
+    """Run k's kept time histories (``time`` and each channel), as written by :func:`write_record`."""
+    with np.load(histories_path(folder, k)) as data:
+        return {name: data[name] for name in data.files}
 
 
 def read_records(folder: Path) -> dict[int, dict[str, Any]]:
