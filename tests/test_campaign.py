@@ -92,6 +92,19 @@ def _without_wall(record: dict) -> dict:
     return {k: v for k, v in record.items() if k != "wall_s"}
 
 
+def _by_hand(campaign, k: int, seed: int) -> dict:
+    """The base scenario dict with run k's drawn values set here by hand (not through the campaign's
+    path setting) and its seed."""
+    values = draws(campaign, k)
+    data = _base()
+    chute = data["vehicles"]["capsule"]["parachutes"][0]
+    chute["trigger"]["at_s"] = values["vehicles.capsule.parachutes[0].trigger.at_s"]
+    chute["drag_area_m2"] = 20.0 * values["vehicles.capsule.parachutes[0].drag_area_m2"]
+    data["environment"]["atmosphere"]["rho0_kg_m3"] = values["environment.atmosphere.rho0_kg_m3"]
+    data["simulation"]["seed"] = seed
+    return data
+
+
 def test_a_run_keeps_what_the_same_scenario_run_by_hand_gives(tmp_path):
     """Run 3's record against the base scenario with run 3's values set by hand in its dict and run here;
     its inflation event at the drawn trigger time + inflation_time_s (the parachute's documented timing,
@@ -100,13 +113,8 @@ def test_a_run_keeps_what_the_same_scenario_run_by_hand_gives(tmp_path):
     campaign = load_campaign(_write(tmp_path, CAMPAIGN.format(runs=4)))
     record = run_one(campaign, 3)
     assert record["status"] == "ok", record["error"]
-    values = draws(campaign, 3)
-    data = _base()
+    data = _by_hand(campaign, 3, record["seed"])
     chute = data["vehicles"]["capsule"]["parachutes"][0]
-    chute["trigger"]["at_s"] = values["vehicles.capsule.parachutes[0].trigger.at_s"]
-    chute["drag_area_m2"] = 20.0 * values["vehicles.capsule.parachutes[0].drag_area_m2"]
-    data["environment"]["atmosphere"]["rho0_kg_m3"] = values["environment.atmosphere.rho0_kg_m3"]
-    data["simulation"]["seed"] = record["seed"]
     from ggncs_mb.assembly import build
     from ggncs_mb.results import MemoryRecorder
     from ggncs_mb.scenario import scenario_from_dict
@@ -454,13 +462,7 @@ def test_kept_time_histories_are_written_beside_each_record(tmp_path, capsys):
     assert sorted(read_records(folder)) == [0, 1, 2]
     kept = read_histories(folder, 2)
     record = read_records(folder)[2]
-    values = draws(campaign, 2)
-    data = _base()
-    chute = data["vehicles"]["capsule"]["parachutes"][0]
-    chute["trigger"]["at_s"] = values["vehicles.capsule.parachutes[0].trigger.at_s"]
-    chute["drag_area_m2"] = 20.0 * values["vehicles.capsule.parachutes[0].drag_area_m2"]
-    data["environment"]["atmosphere"]["rho0_kg_m3"] = values["environment.atmosphere.rho0_kg_m3"]
-    data["simulation"]["seed"] = record["seed"]
+    data = _by_hand(campaign, 2, record["seed"])
     rec = MemoryRecorder()
     Simulation(build(scenario_from_dict(data))).run(rec)
     assert set(kept) == {"time", "lander/position_I", "lander/velocity_I[2]"}

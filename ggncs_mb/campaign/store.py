@@ -38,11 +38,17 @@ def output_folder(campaign: Campaign, out: str | Path | None = None) -> Path:
 
 
 def _write_atomic(path: Path, text: str) -> None:
+    _write_atomic_with(path, lambda f: f.write(text.encode("utf-8")))
+
+
+def _write_atomic_with(path: Path, write: Any) -> None:
+    """``write(binary file)`` into a temporary file beside ``path``, synced, then renamed onto it
+    (atomic on POSIX: ``path`` is whole or absent)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            write(f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -74,17 +80,7 @@ def write_record(folder: Path, record: dict[str, Any]) -> Path:
 
 
 def _write_atomic_npz(path: Path, arrays: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **{name: np.asarray(value) for name, value in arrays.items()})
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    _write_atomic_with(path, lambda f: np.savez(f, **{name: np.asarray(v) for name, v in arrays.items()}))
 
 
 def read_histories(folder: Path, k: int) -> dict[str, np.ndarray]:
