@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import functools
 import math
 import signal
 import sys
@@ -174,10 +173,6 @@ def _engine_mass_channel(sc: BuiltSpacecraft) -> bool:
         sc.avionics is not None and sc.avionics.thrusters)
 
 
-def _event_time_of(built: BuiltSystem, spacecraft: str, kind: str, qualifier: dict[str, str]) -> float | None:
-    return event_time(built, kind, spacecraft, qualifier)
-
-
 def _one_instant_flight(mbs: exu.MainSystem, group: FlightOutputs):
     """The flight parameters of a body state now, as FlightOutputs derives them (its channels by name;
     one-wide ones as floats)."""
@@ -271,7 +266,8 @@ class Simulation:
                 flight = _one_instant_flight(self.built.mbs, FlightOutputs.of(built, sc))
             for load in sc.held_loads:
                 if isinstance(load.perturbation, EngineLoad):
-                    load.perturbation.event_time = functools.partial(_event_time_of, built, sc.name)
+                    load.perturbation.event_time = (lambda kind, qualifier, name=sc.name:
+                                                    event_time(built, kind, name, qualifier))
                 elif isinstance(load.perturbation, UserLoad):
                     load.perturbation.flight = flight
 

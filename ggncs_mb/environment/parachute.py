@@ -170,12 +170,13 @@ class ParachuteLoad:
 
     def __post_init__(self) -> None:
         self._status = {p.name: _Status() for p in self.parachutes}
+        self._specs = {p.name: p for p in self.parachutes}
         self._ctx = None  # the last update's EnvironmentContext (step_drag takes its frames and UTC)
 
     def _event_time(self, parachute: str, event: str) -> float | None:
         """The first time of ``parachute``'s ``event`` if it is known (the end of an inflation and the
         disreefs follow from the trigger time)."""
-        spec = next(p for p in self.parachutes if p.name == parachute)
+        spec = self._specs[parachute]
         status = self._status[parachute]
         if event == "release":
             return status.release_time
@@ -298,7 +299,7 @@ class ParachuteLoad:
         for name, canopy in self.canopies.items():
             if not canopy.deployed or canopy.released:
                 continue
-            spec = next(p for p in self.parachutes if p.name == name)
+            spec = self._specs[name]
             status = self._status[name]
             status.drag_area = spec.drag_area(t - status.trigger_time)[0]
             r_I, v_I = canopy.state_I()

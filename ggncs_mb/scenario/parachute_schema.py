@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
-from .schema_base import Section
+from .schema_base import Position_m, Section
 
 Event = Literal["trigger", "inflated", "disreef", "release"]
 
@@ -108,7 +108,7 @@ class CanopySection(Section):
     diameter_m: float | None = Field(None, gt=0.0, description="nominal diameter, for the shell's inertia")
     lines_length_m: float = Field(0.0, ge=0.0, description="from the canopy's centre of mass to the "
                                                            "confluence point, along z_C")
-    riser_attachment_G_m: Annotated[list[float], Field(min_length=3, max_length=3)] = Field(
+    riser_attachment_G_m: Position_m = Field(
         [0.0, 0.0, 0.0], description="where the riser is fixed on the central body, in G (m)")
     riser_length_m: float = Field(gt=0.0, description="unstretched, attachment to confluence point")
     riser_stiffness_N_m: float = Field(gt=0.0, description="axial stiffness EA / L of the riser")
